@@ -1,0 +1,177 @@
+"""The rig: the pose layout (what each float and quaternion slot means) and the joint
+hierarchy used by forward kinematics and skinning.
+
+A rig is built by a loader (`.skel`, BVH, glTF) or from an inline mapping in a graph
+document, and is immutable once built. Channel names follow one convention for every
+format: ``JOINT.tx|ty|tz`` (translation), ``JOINT.rx|ry|rz`` (angles, radians),
+``JOINT.sx|sy|sz`` (scale), anything else is a `scalar`; a quaternion slot is named by
+its joint.
+
+Conventions: y up, +z forward, metres; 4x4 matrices act on column vectors.
+
+Joint local transform (column vectors), composed by `forward_kinematics`:
+
+    local = T(translation) · R · S(scale)
+
+- translation: the joint's translation floats when it has them (they *replace* the
+  offset; their rest values are the offset), else `offset`;
+- R: the joint's quaternion slot when it has one, else the product of its Euler angle
+  floats in `euler_order`, else `rest_rotation`;
+- S: the joint's scale floats when it has them, else `rest_scale`.
+
+`euler_order` lists the factors of the matrix product left to right: ``"zyx"`` means
+``R = Rz · Ry · Rx`` (x applied first: the CSE169 `.skel` convention); a BVH joint whose
+CHANNELS read ``Zrotation Xrotation Yrotation`` has ``euler_order = "zxy"``.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from enum import Enum
+from typing import Mapping, Sequence
+
+import numpy as np
+
+from .pose import DEFAULT_DTYPE, Pose
+
+
+class FloatKind(str, Enum):
+    TRANSLATION = "translation"
+    ANGLE = "angle"
+    SCALE = "scale"
+    SCALAR = "scalar"
+
+
+@dataclass(frozen=True)
+class FloatChannel:
+    """One float of the pose. `axis` is 'x'|'y'|'z' for translation/angle/scale kinds.
+
+    `joint` is the index of the joint it drives (-1 for none). `mirror` is the index of
+    the mirror partner float (itself when it has none) and `mirror_sign` the factor
+    applied when mirroring (+1 or -1).
+    """
+
+    name: str
+    kind: FloatKind
+    axis: str | None = None
+    joint: int = -1
+    rest: float = 0.0
+    min: float | None = None
+    max: float | None = None
+    mirror: int = -1
+    mirror_sign: float = 1.0
+
+
+@dataclass(frozen=True)
+class Joint:
+    """One joint of the hierarchy. Indices refer to the rig's floats / quaternion slots;
+    -1 means "not driven by the pose"."""
+
+    name: str
+    parent: int
+    offset: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    rest_rotation: tuple[float, float, float, float] = (1.0, 0.0, 0.0, 0.0)
+    rest_scale: tuple[float, float, float] = (1.0, 1.0, 1.0)
+    euler_order: str = "zyx"
+    translation: tuple[int, int, int] = (-1, -1, -1)
+    euler: tuple[int, ...] = ()          # float indices of the Euler angles, in euler_order
+    quat: int = -1                       # quaternion slot
+    scale: tuple[int, int, int] = (-1, -1, -1)
+    boxmin: tuple[float, float, float] | None = None
+    boxmax: tuple[float, float, float] | None = None
+
+
+@dataclass(frozen=True)
+class QuatSlot:
+    """One quaternion of the pose; `mirror` is the partner slot (itself when none)."""
+
+    name: str
+    joint: int = -1
+    rest: tuple[float, float, float, float] = (1.0, 0.0, 0.0, 0.0)
+    mirror: int = -1
+
+
+class MirrorMode(str, Enum):
+    """How `mirror` treats rotations.
+
+    - `symmetric_frames`: joint frames are mirror-symmetric (CSE169 rigs): partners swap
+      and per-axis sign rules of a reflection across the x = 0 plane apply to local values.
+    - `model_space`: frames are not symmetric (CMU BVH, glTF): rotations are mirrored in
+      model space across `mirror_plane` using the rest rotations.
+    """
+
+    SYMMETRIC_FRAMES = "symmetric_frames"
+    MODEL_SPACE = "model_space"
+
+
+@dataclass(frozen=True)
+class Rig:
+    """Pose layout plus joint hierarchy. Built once, shared by clips, graphs and instances."""
+
+    name: str
+    joints: tuple[Joint, ...]
+    floats: tuple[FloatChannel, ...]
+    quats: tuple[QuatSlot, ...]
+    masks: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
+    mirror_mode: MirrorMode = MirrorMode.SYMMETRIC_FRAMES
+    mirror_plane: str = "x"              # the axis normal to the mirror plane
+    source: str | None = None
+
+    # -- layout --------------------------------------------------------------------------
+    @property
+    def float_names(self) -> list[str]:
+        return [f.name for f in self.floats]
+
+    @property
+    def quat_names(self) -> list[str]:
+        return [q.name for q in self.quats]
+
+    @property
+    def joint_names(self) -> list[str]:
+        return [j.name for j in self.joints]
+
+    @property
+    def num_floats(self) -> int:
+        return len(self.floats)
+
+    @property
+    def num_quats(self) -> int:
+        return len(self.quats)
+
+    def float_index(self, name: str) -> int:
+        return self._float_lookup[name]
+
+    def quat_index(self, name: str) -> int:
+        return self._quat_lookup[name]
+
+    def joint_index(self, name: str) -> int:
+        return self._joint_lookup[name]
+
+    @property
+    def _float_lookup(self) -> dict[str, int]:
+        cache = self.__dict__.get("_fl")
+        if cache is None:
+            cache = {f.name: i for i, f in enumerate(self.floats)}
+            object.__setattr__(self, "_fl", cache)
+        return cache
+
+    @property
+    def _quat_lookup(self) -> dict[str, int]:
+        cache = self.__dict__.get("_ql")
+        if cache is None:
+            cache = {q.name: i for i, q in enumerate(self.quats)}
+            object.__setattr__(self, "_ql", cache)
+        return cache
+
+    @property
+    def _joint_lookup(self) -> dict[str, int]:
+        cache = self.__dict__.get("_jl")
+        if cache is None:
+            cache = {j.name: i for i, j in enumerate(self.joints)}
+            object.__setattr__(self, "_jl", cache)
+        return cache
+
+    def rest_pose(self, batch: int = 1, dtype=DEFAULT_DTYPE) -> Pose:
+        """The rig's rest pose (for `.skel`, its `pose` values), tiled `batch` times."""
+        floats = np.array([f.rest for f in self.floats], dtype=dtype)
+        quats = np.array([q.rest for q in self.quats], dtype=dtype).reshape(-1, 4)
+        return Pose.tile(floats, quats, batch)
