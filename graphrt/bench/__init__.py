@@ -1,0 +1,1 @@
+"""`graphrt bench`: the reference crowd graph and its measurements (docs/performance.md)."""
