@@ -27,11 +27,16 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from enum import Enum
-from typing import Mapping, Sequence
+from typing import TYPE_CHECKING, Mapping, Sequence
 
 import numpy as np
 
 from .pose import DEFAULT_DTYPE, Pose
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .masks import ResolvedMask
+    from .mirror import MirrorTable
+    from .skinning import Skin
 
 
 class FloatKind(str, Enum):
@@ -175,3 +180,72 @@ class Rig:
         floats = np.array([f.rest for f in self.floats], dtype=dtype)
         quats = np.array([q.rest for q in self.quats], dtype=dtype).reshape(-1, 4)
         return Pose.tile(floats, quats, batch)
+
+    # -- kinematics (graphrt.kinematics) ---------------------------------------------------
+    def local_matrices(self, pose: Pose) -> np.ndarray:
+        """(B, J, 4, 4) joint local matrices T·R·S of `pose` (see the module docstring)."""
+        from .kinematics import local_matrices
+        return local_matrices(self, pose)
+
+    def forward_kinematics(self, pose: Pose) -> np.ndarray:
+        """(B, J, 4, 4) joint world matrices of `pose`, in the character's model space."""
+        from .kinematics import forward_kinematics
+        return forward_kinematics(self, pose)
+
+    def joint_positions(self, pose: Pose) -> np.ndarray:
+        """(B, J, 3) world positions of the joints (the translation column of FK)."""
+        return self.forward_kinematics(pose)[..., :3, 3]
+
+    def skin(self, pose: "Pose", skin: "Skin") -> np.ndarray:
+        """(B, V, 3) skinned vertex positions of `skin` posed by `pose` (linear blend skinning)."""
+        from .skinning import skin_vertices
+        return skin_vertices(self.forward_kinematics(pose), skin)
+
+    # -- limits ----------------------------------------------------------------------------
+    @property
+    def float_limits(self) -> tuple[np.ndarray, np.ndarray]:
+        """(min (M,), max (M,)) of every float; −inf / +inf where a channel has no limit."""
+        cache = self.__dict__.get("_limits")
+        if cache is None:
+            lo = np.array([-np.inf if f.min is None else f.min for f in self.floats], dtype=np.float64)
+            hi = np.array([np.inf if f.max is None else f.max for f in self.floats], dtype=np.float64)
+            lo.flags.writeable = False
+            hi.flags.writeable = False
+            cache = (lo, hi)
+            object.__setattr__(self, "_limits", cache)
+        return cache
+
+    @property
+    def limited_floats(self) -> np.ndarray:
+        """Indices of the floats that have a min or a max (the only ones `clamp` touches)."""
+        cache = self.__dict__.get("_limited")
+        if cache is None:
+            cache = np.array([i for i, f in enumerate(self.floats) if f.min is not None or f.max is not None],
+                             dtype=np.intp)
+            object.__setattr__(self, "_limited", cache)
+        return cache
+
+    def clamp(self, pose: Pose) -> Pose:
+        """A new pose with every float clamped to its [min, max] (raw values, no angle wrap)."""
+        lo, hi = self.float_limits
+        idx = self.limited_floats
+        floats = pose.floats.copy()
+        if idx.size:
+            floats[:, idx] = np.clip(floats[:, idx], lo[idx].astype(floats.dtype), hi[idx].astype(floats.dtype))
+        return Pose(floats, pose.quats)
+
+    # -- mirror and masks (graphrt.mirror, graphrt.masks) -----------------------------------
+    def mirror_table(self) -> "MirrorTable":
+        """The rig's cached `graphrt.mirror.MirrorTable` (partners, signs, model-space quats)."""
+        from .mirror import mirror_table
+        return mirror_table(self)
+
+    def mirror(self, pose: Pose) -> Pose:
+        """`pose` mirrored left/right by the rig's mirror tables (see graphrt.mirror)."""
+        from .mirror import mirror_pose
+        return mirror_pose(self, pose)
+
+    def resolve_mask(self, spec: "str | Sequence[str]") -> "ResolvedMask":
+        """Float and quaternion indices selected by a mask name or glob list (graphrt.masks)."""
+        from .masks import resolve_mask
+        return resolve_mask(self, spec)
