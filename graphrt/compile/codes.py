@@ -1,0 +1,186 @@
+"""The catalogue of validation codes, as data.
+
+Every diagnostic the validator emits carries one of the codes below; the code, its
+severity and its meaning are stable (tools match on them, CI logs quote them). The
+document reader's own codes (syntax, schema, limits: `graphrt.document.codes`) are
+merged in by `all_codes()`, which is what `graphrt validate --list-codes` prints and
+what docs/validation.md lists.
+
+`make(code, message, ...)` builds a `Diagnostic` whose severity comes from here, so a
+code's severity is decided in exactly one place.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Iterable
+
+from ..diagnostics import Diagnostic, Severity
+
+ERROR = Severity.ERROR
+WARNING = Severity.WARNING
+
+
+@dataclass(frozen=True)
+class CodeInfo:
+    """One stable code: what it means, a snippet that triggers it and how to fix it."""
+
+    code: str
+    severity: Severity
+    summary: str
+    example: str = ""
+    fix: str = ""
+    origin: str = "validate"     # "validate" (this package) or "document" (the reader)
+
+    def to_dict(self) -> dict:
+        return {"code": self.code, "severity": self.severity.value, "summary": self.summary,
+                "example": self.example, "fix": self.fix, "origin": self.origin}
+
+
+def _c(code: str, severity: Severity, summary: str, example: str, fix: str) -> CodeInfo:
+    return CodeInfo(code, severity, summary, example, fix)
+
+
+SEMANTIC_CODES: dict[str, CodeInfo] = {c.code: c for c in (
+    # -- references ---------------------------------------------------------------------
+    _c("unknown-node", ERROR, "a pose input or `output` names no node of its graph",
+       "gait: {type: dissolve, a: wlak_p, b: run_p, t: 0.5}",
+       "name a node of the same graph (subgraphs see only their own nodes)"),
+    _c("unknown-clip", ERROR, "a player, pose node or state names no clip under `clips:`",
+       "walk_p: {type: clip, clip: wlak}", "declare the clip under `clips:` or fix the name"),
+    _c("unknown-graph", ERROR, "a `graph` node or state names no subgraph under `graphs:`",
+       "loco: {type: graph, graph: locomotoin}", "fix the name or add the subgraph"),
+    _c("unknown-machine", ERROR, "a `state_machine` node or state names no machine under `machines:`",
+       "main: {type: state_machine, machine: jmup}", "fix the name or add the machine"),
+    _c("unknown-state", ERROR, "`initial` or a transition's `from`/`to` names no state of its machine",
+       "- {from: stand, on: JUMP_PRESS, to: crouhc}", "name a state of the same machine"),
+    _c("unknown-parameter", ERROR, "an expression or a `set:` action names no parameter",
+       "t: \"clamp(sped / 2, 0, 1)\"", "declare the parameter under `parameters:` or fix the name"),
+    _c("unknown-event", ERROR,
+       "`on:` or `send:` names an event that is not declared, built in (END, NEAR_GROUND, "
+       "HIT_WALL) or a clip marker/event name",
+       "- {from: stand, on: JUMP_PRES, to: crouch}", "add it to `events:` or fix the name"),
+    _c("unknown-mask", ERROR, "a combine part names a mask the rig does not define",
+       "parts: [{input: aim, mask: upper_bdy}]", "use a mask of the rig, or a list of globs"),
+    _c("unknown-channel", ERROR, "a `pose` node's `values:` names a channel the rig lacks",
+       "values: {hips.rq: 0.3}", "use a channel name of the rig (JOINT.tx|ty|tz|rx|ry|rz|sx|sy|sz)"),
+    # -- dataflow -------------------------------------------------------------------------
+    _c("dataflow-cycle", ERROR, "nodes feed each other in a loop (the message names the loop)",
+       "a: {type: mirror, input: b}\nb: {type: mirror, input: a}",
+       "break the loop: a node may not depend on its own output"),
+    _c("port-type", ERROR, "a pose port is fed by a value (parameter, expression) or a value port by a pose node",
+       "gait: {type: dissolve, a: walk_p, b: run_p, t: walk_p}",
+       "pose ports (a, b, input, inputs, …) take node names; t, f, s, x, … take expressions"),
+    _c("recursive-include", ERROR, "a subgraph or machine includes itself, directly or through nesting",
+       "graphs: {loco: {nodes: {inner: {type: graph, graph: loco}}, output: inner}}",
+       "a subgraph or machine may not use itself"),
+    _c("input-count", ERROR, "bilinear needs exactly 4 inputs, trilinear exactly 8",
+       "b: {type: bilinear, inputs: [p00, p10, p01], s: 0.5, t: 0.5}",
+       "list the corners in the documented order"),
+    _c("blendspace-arity", ERROR,
+       "a blendspace sample's `at` has a different number of coordinates than the space "
+       "has axes (x; x, y; x, y, z)",
+       "samples: [{at: [0.0], input: idle}, {at: [1.0, 0.0], input: walk}]",
+       "give every sample one coordinate per axis"),
+    _c("blendspace-duplicate", ERROR, "two blendspace samples sit at the same point",
+       "samples: [{at: [1.0], input: walk}, {at: [1.0], input: jog}]", "move one of the samples"),
+    _c("machine-context", ERROR, "`time_in_state` or `phase` is used where no machine state is current",
+       "gait: {type: dissolve, a: x, b: y, t: phase}   # top-level node",
+       "use them in transitions, state bodies or subgraphs used only by states"),
+    _c("unused-node", WARNING, "a node feeds nothing that reaches its graph's output",
+       "spare: {type: clip, clip: walk}   # never used", "remove it or connect it"),
+    # -- machines -------------------------------------------------------------------------
+    _c("unreachable-state", WARNING, "no chain of transitions leads from `initial` to this state",
+       "states: {stand: ..., orphan: ...}   # nothing goes to orphan",
+       "add a transition to it or remove it"),
+    _c("dead-end-state", ERROR, "a state that is not `final` has no transition that can take it out",
+       "land: {clip: land, end: event}   # no transition from land",
+       "add a transition from it (or a global one), or mark it `final: true`"),
+    _c("event-never-sent", WARNING,
+       "a transition waits for an event its state can never send (END from a looping clip, "
+       "a marker the clip lacks)",
+       "stand: {clip: stand}   # loops\n- {from: stand, on: END, to: walk}",
+       "give the state's player `end: event`, or wait for another event"),
+    _c("event-unhandled", WARNING, "a declared or sent event triggers no transition anywhere",
+       "events: [JUMP_PRESS, WAVE]   # nothing has on: WAVE",
+       "add a transition on it or drop it from `events:`"),
+    # -- parameters -----------------------------------------------------------------------
+    _c("default-out-of-range", ERROR, "a parameter's default lies outside its [min, max]",
+       "speed: {type: float, default: 9.0, min: 0.0, max: 6.0}", "move the default into the range"),
+    _c("empty-range", ERROR, "a parameter's min is greater than its max",
+       "speed: {type: float, min: 6.0, max: 0.0}", "swap min and max"),
+    _c("set-out-of-range", ERROR, "an `on_enter`/`on_exit` `set:` gives a parameter a constant outside its range",
+       "on_enter: {set: {speed: 10}}   # max 6", "set a value inside the parameter's range"),
+    # -- expressions ----------------------------------------------------------------------
+    _c("expr-syntax", ERROR, "an expression string does not parse",
+       "t: \"clamp((speed - 1.4 / 2.0, 0, 1)\"", "fix the expression (see docs/expressions.md)"),
+    _c("expr-type", ERROR, "an expression has the wrong type (a number where a condition is "
+       "needed, or the reverse) or a function gets the wrong number of arguments",
+       "- {from: walk, when: \"speed\", to: stand}", "compare numbers to get a condition: `speed < 0.1`"),
+    # -- assets ---------------------------------------------------------------------------
+    _c("file-missing", ERROR, "a rig or clip file does not exist",
+       "stand: {source: clips/stnad.anim}", "fix the path (relative to the graph file)"),
+    _c("asset-unreadable", ERROR, "a rig or clip file exists but cannot be read (the file's own error follows)",
+       "rig: rigs/broken.skel", "fix the file; the message quotes the loader's diagnostic"),
+    _c("path-outside-roots", ERROR,
+       "a file reference leaves the allowed asset roots (the graph file's folder and below, "
+       "plus --root folders); it is not read",
+       "rig: ../../etc/hero.skel", "move the file under the graph's folder or pass --root DIR"),
+    _c("clip-unknown-channel", ERROR, "a clip animates channels the rig lacks",
+       "walk: {source: clips/other_rig_walk.bvh}", "use a clip made for this rig"),
+    _c("clip-missing-channel", WARNING, "a clip has no track for some channels of the rig (they keep the rest pose)",
+       "wave: {source: clips/wave_arm_only.bvh}", "ignore when intended (partial clips for combine)"),
+    _c("mask-empty", ERROR, "a mask (or a combine part's glob list) matches no channel of the rig",
+       "parts: [{input: aim, mask: [\"spnie*\"]}]", "fix the globs so they name channels or joints"),
+)}
+
+
+def document_codes() -> dict[str, CodeInfo]:
+    """The reader's codes (syntax, schema, limits), from `graphrt.document.codes`."""
+    try:
+        from ..document import codes as doc_codes  # H4's module; absent in a partial build
+    except ImportError:
+        return {}
+    return {info.code: info for info in _as_code_infos(doc_codes)}
+
+
+def _as_code_infos(module) -> Iterable[CodeInfo]:
+    """Read the document codes whatever shape the module gives them (a mapping or a list
+    of records with code/severity/summary fields)."""
+    source = None
+    for attr in ("CODES", "DOCUMENT_CODES", "all_codes"):
+        source = getattr(module, attr, None)
+        if source is not None:
+            break
+    if callable(source):
+        source = source()
+    if source is None:
+        return
+    items = source.values() if isinstance(source, dict) else source
+    for item in items:
+        get = item.get if isinstance(item, dict) else (lambda k, d=None, _i=item: getattr(_i, k, d))
+        severity = get("severity", "error")
+        severity = Severity(getattr(severity, "value", severity))
+        yield CodeInfo(code=get("code"), severity=severity,
+                       summary=get("summary", None) or get("description", "") or "",
+                       example=get("example", "") or "", fix=get("fix", "") or "",
+                       origin="document")
+
+
+def all_codes() -> dict[str, CodeInfo]:
+    """Every code graphrt validate can report: the reader's, then the validator's."""
+    merged = dict(document_codes())
+    merged.update(SEMANTIC_CODES)
+    return dict(sorted(merged.items()))
+
+
+def severity_of(code: str) -> Severity:
+    info = SEMANTIC_CODES.get(code)
+    return info.severity if info else ERROR
+
+
+def make(code: str, message: str, *, file: str | None = None, line: int = 0, column: int = 0,
+         path: tuple = (), hint: str | None = None) -> Diagnostic:
+    """A diagnostic with the catalogue's severity for `code`."""
+    assert code in SEMANTIC_CODES, code
+    return Diagnostic(code=code, message=message, severity=SEMANTIC_CODES[code].severity,
+                      file=file, line=line, column=column, path=tuple(path), hint=hint)
