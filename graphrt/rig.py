@@ -120,6 +120,8 @@ class Rig:
     mirror_mode: MirrorMode = MirrorMode.SYMMETRIC_FRAMES
     mirror_plane: str = "x"              # the axis normal to the mirror plane
     source: str | None = None
+    # Mirror partner of each joint (itself when none); () until `graphrt.mirror.with_mirror_tables` fills it.
+    joint_mirror: tuple[int, ...] = ()
 
     # -- layout --------------------------------------------------------------------------
     @property
