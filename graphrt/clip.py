@@ -18,12 +18,18 @@ value before its first key and its last value after its last key.
 """
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 from enum import Enum
+from typing import TYPE_CHECKING, Sequence
 
 import numpy as np
 
-from .pose import Pose
+from .diagnostics import Diagnostic, FormatError, Severity
+from .pose import DEFAULT_DTYPE, Pose
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .rig import Rig
 
 
 class Extrapolation(str, Enum):
@@ -97,3 +103,191 @@ class Clip:
     @property
     def duration(self) -> float:
         return self.end - self.start
+
+    # -- evaluation --------------------------------------------------------------------
+    def evaluate(self, times, dtype=DEFAULT_DTYPE) -> Pose:
+        """The clip's pose at each of `times` (seconds, source time; a scalar or (T,)):
+        a `Pose` with batch axis T in this clip's layout.
+
+        ``wrap = "cycle"`` first maps times outside [start, end] into it (t = end is the
+        last frame); ``"extrapolate"`` leaves them to each channel's extrapolation.
+        Channels without a track take the rest values. Computed in float64, returned in
+        `dtype`. The packs behind this are built on the first call and cached.
+        """
+        plan = self._plan()
+        t = np.asarray(times, dtype=np.float64).reshape(-1)
+        if self.wrap == "cycle":
+            t = self.wrap_times(t)
+        floats = plan.sample_floats(t)
+        quats = plan.sample_quats(t)
+        if floats.dtype != dtype:
+            floats = floats.astype(dtype)
+            quats = quats.astype(dtype)
+        return Pose(floats, quats)
+
+    def wrap_times(self, times: np.ndarray) -> np.ndarray:
+        """Times mapped by the clip-level wrap: for ``"cycle"``, t outside [start, end]
+        becomes start + ((t − start) mod duration); t inside (end included) is kept."""
+        t = np.asarray(times, dtype=np.float64)
+        if self.wrap != "cycle":
+            return t
+        duration = self.end - self.start
+        outside = (t < self.start) | (t > self.end)
+        if not outside.any():
+            return t
+        if duration <= 0.0:
+            return np.full_like(t, self.start)
+        return np.where(outside, self.start + np.mod(t - self.start, duration), t)
+
+    def _plan(self) -> "_SamplingPlan":
+        plan = self.__dict__.get("_sampling_plan")
+        if plan is None:
+            plan = _SamplingPlan.build(self)
+            object.__setattr__(self, "_sampling_plan", plan)
+        return plan
+
+    # -- layout ------------------------------------------------------------------------
+    def bind(self, rig: "Rig", extra_floats: Sequence[str] = (), *, strict: bool = True) -> "Clip":
+        """This clip in `rig`'s layout (rig floats, then `extra_floats` such as the
+        runtime's ``mover.*`` channels, rest 0), tracks matched by name. Channels without a
+        track evaluate to the rig's rest values. A track naming a channel the layout lacks
+        is a ``clip-channel`` FormatError (all of them listed), or dropped when
+        ``strict=False``."""
+        rest_floats = np.array([f.rest for f in rig.floats] + [0.0] * len(extra_floats), dtype=np.float64)
+        rest_quats = np.array([q.rest for q in rig.quats], dtype=np.float64).reshape(-1, 4)
+        return self.bind_layout(tuple(rig.float_names) + tuple(extra_floats), tuple(rig.quat_names),
+                                rest_floats, rest_quats, strict=strict)
+
+    def bind_layout(self, float_names: Sequence[str], quat_names: Sequence[str],
+                    rest_floats: np.ndarray | None = None, rest_quats: np.ndarray | None = None,
+                    *, strict: bool = True) -> "Clip":
+        """`bind` for an explicit layout: names in pose order and their rest values
+        (None: zeros and identity quaternions)."""
+        float_names, quat_names = tuple(float_names), tuple(quat_names)
+        problems = [d for d in self._unknown_channels(set(float_names), set(quat_names))]
+        float_tracks, quat_tracks = self.float_tracks, self.quat_tracks
+        if problems and strict:
+            raise FormatError(problems)
+        if problems:
+            known_f, known_q = set(float_names), set(quat_names)
+            float_tracks = tuple(t for t in float_tracks if t.name in known_f)
+            quat_tracks = tuple(t for t in quat_tracks if t.name in known_q)
+        return dataclasses.replace(
+            self, float_names=float_names, quat_names=quat_names, float_tracks=float_tracks,
+            quat_tracks=quat_tracks,
+            rest_floats=None if rest_floats is None else np.asarray(rest_floats, dtype=np.float64),
+            rest_quats=None if rest_quats is None else np.asarray(rest_quats, dtype=np.float64).reshape(-1, 4))
+
+    def channel_problems(self, rig: "Rig") -> list[Diagnostic]:
+        """What binding to `rig` would report, without raising: a ``clip-channel`` error
+        per track naming a channel the rig lacks, and one ``clip-missing-channels``
+        warning listing the rig channels this clip has no track for (they stay at rest)."""
+        out = self._unknown_channels(set(rig.float_names), set(rig.quat_names))
+        tracked = {t.name for t in self.float_tracks} | {t.name for t in self.quat_tracks}
+        missing = [n for n in list(rig.float_names) + list(rig.quat_names) if n not in tracked]
+        if missing:
+            shown = ", ".join(missing[:8]) + (f", … ({len(missing)} in all)" if len(missing) > 8 else "")
+            out.append(Diagnostic("clip-missing-channels", f"clip '{self.name}' has no track for {shown}",
+                                  Severity.WARNING, file=self.source, hint="they keep the rig's rest values"))
+        return out
+
+    def _unknown_channels(self, float_names: set[str], quat_names: set[str]) -> list[Diagnostic]:
+        out = []
+        for kind, tracks, names in (("float", self.float_tracks, float_names),
+                                    ("quaternion", self.quat_tracks, quat_names)):
+            for track in tracks:
+                if track.name not in names:
+                    out.append(Diagnostic("clip-channel",
+                                          f"clip '{self.name}' animates {kind} channel '{track.name}', "
+                                          "which the rig does not have", file=self.source))
+        return out
+
+    # -- cuts --------------------------------------------------------------------------
+    def cut(self, a: float, b: float) -> "Clip":
+        """The part of this clip between source times `a` and `b`, as a clip of its own that
+        cycles over [a, b] (``wrap = "cycle"``). Markers inside the cut are kept (shifted
+        to count from `a`). Shares this clip's tracks and cached packs."""
+        a, b = float(a), float(b)
+        if not (np.isfinite(a) and np.isfinite(b)) or b < a:
+            raise FormatError(Diagnostic("clip-range", f"cannot cut clip '{self.name}' to [{a:g}, {b:g}]",
+                                         file=self.source, hint="a range needs finite a <= b"))
+        shift = a - self.start
+        markers = {}
+        for name, times in self.markers.items():
+            kept = tuple(m - shift for m in times if a <= m + self.start <= b)
+            if kept:
+                markers[name] = kept
+        clip = dataclasses.replace(self, start=a, end=b, wrap="cycle", markers=markers)
+        plan = self.__dict__.get("_sampling_plan")
+        if plan is not None:
+            object.__setattr__(clip, "_sampling_plan", plan)
+        return clip
+
+
+@dataclass(frozen=True, eq=False)
+class _SamplingPlan:
+    """Packs of one clip and where their columns go in the output layout (built once)."""
+
+    num_floats: int
+    rest_floats: np.ndarray                 # (M,)
+    rest_quats: np.ndarray                  # (N, 4)
+    hermite: object | None                  # graphrt.hermite.HermitePack
+    hermite_cols: np.ndarray
+    sampled: object | None                  # graphrt.sampling.FloatPack
+    sampled_cols: np.ndarray
+    quat_pack: object | None                # graphrt.sampling.QuatPack
+    quat_cols: np.ndarray
+    hermite_is_all: bool                    # the Hermite pack yields every column, in order
+
+    @classmethod
+    def build(cls, clip: Clip) -> "_SamplingPlan":
+        f_index = {n: i for i, n in enumerate(clip.float_names)}
+        q_index = {n: i for i, n in enumerate(clip.quat_names)}
+        unknown = clip._unknown_channels(set(f_index), set(q_index))
+        if unknown:
+            raise FormatError(unknown)
+        m, n = len(clip.float_names), len(clip.quat_names)
+        rest_f = np.zeros(m) if clip.rest_floats is None else np.asarray(clip.rest_floats, np.float64).reshape(m)
+        if clip.rest_quats is None:
+            rest_q = np.zeros((n, 4))
+            rest_q[:, 0] = 1.0
+        else:
+            rest_q = np.asarray(clip.rest_quats, np.float64).reshape(n, 4)
+        herm = [t for t in clip.float_tracks if Interpolation(t.interpolation) is Interpolation.HERMITE]
+        other = [t for t in clip.float_tracks if Interpolation(t.interpolation) is not Interpolation.HERMITE]
+        hermite = sampled = quat_pack = None
+        if herm:
+            from .hermite import HermitePack
+            hermite = HermitePack.build(herm)
+        if other:
+            from .sampling import FloatPack
+            sampled = FloatPack.build(other)
+        if clip.quat_tracks:
+            from .sampling import QuatPack
+            quat_pack = QuatPack.build(clip.quat_tracks)
+        h_cols = np.array([f_index[t.name] for t in herm], dtype=np.intp)
+        return cls(
+            num_floats=m, rest_floats=rest_f, rest_quats=rest_q,
+            hermite=hermite, hermite_cols=h_cols,
+            sampled=sampled, sampled_cols=np.array([f_index[t.name] for t in other], dtype=np.intp),
+            quat_pack=quat_pack, quat_cols=np.array([q_index[t.name] for t in clip.quat_tracks], dtype=np.intp),
+            hermite_is_all=(h_cols.shape[0] == m and bool(np.all(h_cols == np.arange(m)))),
+        )
+
+    def sample_floats(self, t: np.ndarray) -> np.ndarray:
+        if self.hermite_is_all:
+            return self.hermite.sample(t)
+        out = np.empty((t.shape[0], self.num_floats))
+        out[:] = self.rest_floats
+        if self.hermite is not None:
+            out[:, self.hermite_cols] = self.hermite.sample(t)
+        if self.sampled is not None:
+            out[:, self.sampled_cols] = self.sampled.sample(t)
+        return out
+
+    def sample_quats(self, t: np.ndarray) -> np.ndarray:
+        out = np.empty((t.shape[0],) + self.rest_quats.shape)
+        out[:] = self.rest_quats
+        if self.quat_pack is not None:
+            out[:, self.quat_cols] = self.quat_pack.sample(t)
+        return out
