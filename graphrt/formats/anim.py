@@ -298,10 +298,10 @@ def describe(path: str | os.PathLike, rig: Rig | None = None) -> str:
         f"  range: {anim.start:g} .. {anim.end:g} (duration {anim.end - anim.start:g} s)",
         f"  channels: {len(anim.channels)}, keys: {keys}, key times {t_lo:g} .. {t_hi:g}",
         "  extrapolation (in/out): " + ", ".join(f"{k} x{v}" for k, v in sorted(modes.items())),
-        "  channel                 keys  extrapolate            times          values",
+        "  channel                 keys  extrapolate                times            values",
     ]
     for i, ch in enumerate(anim.channels):
         label = names[i] if names else channel_name(i)
-        lines.append(f"    {label:<22}{ch.times.shape[0]:>4}  {ch.extrap_in.value + ' ' + ch.extrap_out.value:<22}"
+        lines.append(f"    {label:<22}{ch.times.shape[0]:>4}  {ch.extrap_in.value + ' ' + ch.extrap_out.value:<26}"
                      f" {ch.times[0]:g} .. {ch.times[-1]:g}   {ch.values.min():g} .. {ch.values.max():g}")
     return "\n".join(lines)
