@@ -376,70 +376,226 @@ def parse_yaml(text: str, limits: Limits = DEFAULT_LIMITS) -> Parsed:
 
 
 def _stream_yaml(text: str, b: _Builder) -> None:
+    """Feed libyaml's events into `b`'s tables.
+
+    This loop runs once per event (≈3,000 for a 200-node graph), so it is written
+    inline, on local variables, instead of calling `_Builder` methods: the frame of the
+    innermost collection lives in locals and is pushed on `stack` as a tuple.
+    """
     parser = _EventParser(text)
     get_event = parser.get_event
+    limits = b.limits
+    max_depth, max_values, max_string = limits.max_depth, limits.max_values, limits.max_string
+    values, keys, styles, anchors = b.values, b.keys, b.styles, b.anchors
+    stack: list[tuple] = []
+    Scalar, MapStart, SeqStart = yaml.ScalarEvent, yaml.MappingStartEvent, yaml.SequenceStartEvent
+    MapEnd, SeqEnd, Alias = yaml.MappingEndEvent, yaml.SequenceEndEvent, yaml.AliasEvent
+    DocStart, StreamEnd = yaml.DocumentStartEvent, yaml.StreamEndEvent
+    resolve = resolve_plain
+    # The innermost collection: its object, path, kind, next key (None: a key is due),
+    # silent (inside a duplicate key's value), anchor and the value count at its start.
+    container: Any = None
+    cpath: Path = ()
+    is_map = False
+    key: Any = None
+    kpath: Path = ()
+    silent = False
+    anchor_here: str | None = None
+    start_count = 0
+    count = 0
     documents = 0
+    have_root = False
+
     try:
         while True:
             event = get_event()
             kind = event.__class__
-            mark = event.start_mark
-            line, col = mark.line + 1, mark.column + 1
-            if kind is yaml.ScalarEvent:
-                tag = event.tag
+            if kind is Scalar:
+                mark = event.start_mark
+                line, col = mark.line + 1, mark.column + 1
                 raw = event.value
-                if b.expects_key():
-                    b.key(raw, line, col)
+                if is_map and key is None:             # a key
+                    if len(raw) > max_string:
+                        b._too_long(len(raw), line, col)
+                    kpath = cpath + (raw,)
+                    if raw in container and not silent:
+                        _duplicate(b, raw, kpath, line, col)
+                        key = _Silent(raw)
+                    else:
+                        if not silent:
+                            keys[kpath] = (line, col)
+                        key = raw
                     if event.anchor is not None:
-                        b.anchors[event.anchor] = [raw, 1, False]
+                        anchors[event.anchor] = [raw, 1, False]
                     continue
+                tag = event.tag
+                style = None
                 if tag is None and event.implicit[0]:
                     if len(raw) > 4000:
-                        if len(raw) > b.limits.max_string:
+                        if len(raw) > max_string:
                             b._too_long(len(raw), line, col)
                         if _INT.match(raw):  # Python refuses int() of > 4300 digits
                             raise _Abort(Problem("bad-number", f"an integer with {len(raw):,} "
                                                                "digits", line, col))
-                    value = resolve_plain(raw)
-                    style = None
-                elif tag is None:
-                    value, style = raw, event.style
+                    value = resolve(raw)
                 else:
-                    value, style = _tagged(tag, raw, line, col), event.style
-                b.scalar(value, line, col, style or None, event.anchor)
-            elif kind is yaml.MappingStartEvent or kind is yaml.SequenceStartEvent:
-                if b.expects_key():
+                    if len(raw) > max_string:
+                        b._too_long(len(raw), line, col)
+                    value = raw if tag is None else _tagged(tag, raw, line, col)
+                    style = event.style or None
+                count += 1
+                if count > max_values:
+                    b.count = count
+                    _too_many(b, line, col)
+                if not have_root:
+                    have_root, b.root = True, value
+                    values[()] = (line, col)
+                    continue
+                if is_map:
+                    if key.__class__ is _Silent:
+                        path, quiet = cpath + (key.text,), True
+                    else:
+                        path, quiet = kpath, silent
+                        if not quiet:
+                            container[key] = value
+                    key = None
+                else:
+                    path, quiet = cpath + (len(container),), silent
+                    container.append(value)
+                if not quiet:
+                    values[path] = (line, col)
+                    if style is not None:
+                        styles[path] = style
+                if event.anchor is not None:
+                    anchors[event.anchor] = [value, 1, False]
+            elif kind is MapStart or kind is SeqStart:
+                mark = event.start_mark
+                line, col = mark.line + 1, mark.column + 1
+                if is_map and key is None:
                     raise _Abort(Problem("complex-key", "a mapping key must be a plain string, "
                                                         "not a mapping or a list", line, col))
                 tag = event.tag
-                is_map = kind is yaml.MappingStartEvent
-                if tag not in (None, "!", _CORE + ("map" if is_map else "seq")):
+                new_is_map = kind is MapStart
+                if tag is not None and tag != "!" and tag != _CORE + ("map" if new_is_map else "seq"):
                     raise _Abort(Problem("unknown-tag", f"tag {tag!r} is not allowed here",
                                          line, col))
-                b.start({} if is_map else [], line, col, event.anchor)
-            elif kind is yaml.MappingEndEvent or kind is yaml.SequenceEndEvent:
-                b.end()
-            elif kind is yaml.AliasEvent:
-                if b.expects_key():
-                    entry = b.anchors.get(event.anchor)
+                if len(stack) >= max_depth:
+                    raise _Abort(Problem("too-deep", f"nesting deeper than {max_depth} levels",
+                                         line, col, hint="graph documents need fewer than 10 "
+                                                         "levels"))
+                value = {} if new_is_map else []
+                count += 1
+                if count > max_values:
+                    b.count = count
+                    _too_many(b, line, col)
+                if not have_root:
+                    have_root, b.root = True, value
+                    values[()] = (line, col)
+                    path, quiet = (), False
+                elif is_map:
+                    if key.__class__ is _Silent:
+                        path, quiet = cpath + (key.text,), True
+                    else:
+                        path, quiet = kpath, silent
+                        if not quiet:
+                            container[key] = value
+                    key = None
+                else:
+                    path, quiet = cpath + (len(container),), silent
+                    container.append(value)
+                if not quiet:
+                    values[path] = (line, col)
+                stack.append((container, cpath, is_map, silent, anchor_here, start_count))
+                anchor_here = event.anchor
+                if anchor_here is not None:
+                    anchors[anchor_here] = [value, 0, True]
+                container, cpath, is_map, silent, start_count = value, path, new_is_map, quiet, count
+                key = None
+            elif kind is MapEnd or kind is SeqEnd:
+                if anchor_here is not None:
+                    entry = anchors[anchor_here]
+                    entry[1], entry[2] = count - start_count + 1, False
+                container, cpath, is_map, silent, anchor_here, start_count = stack.pop()
+                key = None
+            elif kind is Alias:
+                mark = event.start_mark
+                line, col = mark.line + 1, mark.column + 1
+                entry = anchors.get(event.anchor)
+                if is_map and key is None:
                     if entry is not None and isinstance(entry[0], str):
-                        b.key(entry[0], line, col)
+                        raw = entry[0]
+                        kpath = cpath + (raw,)
+                        if raw in container and not silent:
+                            _duplicate(b, raw, kpath, line, col)
+                            key = _Silent(raw)
+                        else:
+                            keys[kpath] = (line, col)
+                            key = raw
                         continue
                     raise _Abort(Problem("complex-key", "a mapping key must be a plain string",
                                          line, col))
-                b.alias(event.anchor, line, col)
-            elif kind is yaml.DocumentStartEvent:
+                if entry is None:
+                    raise _Abort(Problem("undefined-alias", f"no anchor '&{event.anchor}' "
+                                                            "before this alias", line, col))
+                if entry[2]:
+                    raise _Abort(Problem("recursive-alias", f"alias '*{event.anchor}' is "
+                                                            "inside the value it refers to",
+                                         line, col))
+                b.aliases += 1
+                if b.aliases > limits.max_aliases:
+                    raise _Abort(Problem("too-many-aliases", f"more than {limits.max_aliases:,} "
+                                                             "aliases", line, col))
+                b.used_alias = True
+                # Counted as if copied, stored shared: a bomb is caught without expanding it.
+                count += entry[1]
+                if count > max_values:
+                    b.count = count
+                    _too_many(b, line, col)
+                value = entry[0]
+                if is_map:
+                    if key.__class__ is _Silent:
+                        key = None
+                        continue
+                    path = kpath
+                    if not silent:
+                        container[key] = value
+                    key = None
+                else:
+                    path = cpath + (len(container),)
+                    container.append(value)
+                if not silent:
+                    values[path] = (line, col)
+            elif kind is DocStart:
                 documents += 1
                 if documents > 1:
+                    mark = event.start_mark
                     raise _Abort(Problem("multiple-documents", "a second document starts here; "
                                                                "a graph file holds one document",
-                                         line, col))
-            elif kind is yaml.StreamEndEvent:
+                                         mark.line + 1, mark.column + 1))
+            elif kind is StreamEnd:
                 return
     finally:
+        b.count = count
         dispose = getattr(parser, "dispose", None)
         if dispose is not None:
             dispose()
+
+
+def _duplicate(b: _Builder, key: str, path: Path, line: int, col: int) -> None:
+    first = b.keys.get(path)
+    where = f" (first at line {first[0]})" if first else ""
+    b.problems.append(Problem(
+        "duplicate-key", f"duplicate key {key!r}{where}", line, col, path,
+        hint="each key may appear once in a mapping; the first one is kept"))
+
+
+def _too_many(b: _Builder, line: int, col: int) -> None:
+    limit = b.limits.max_values
+    if b.used_alias:
+        raise _Abort(Problem("alias-bomb", f"aliases expand the document past {limit:,} values",
+                             line, col, hint="an alias counts as a copy of its anchored value"))
+    raise _Abort(Problem("too-many-values", f"the document has more than {limit:,} values",
+                         line, col))
 
 
 def _syntax_problem(exc: yaml.MarkedYAMLError) -> Problem:
