@@ -29,7 +29,8 @@ Mapping (see docs/poses-rigs-clips.md, "BVH and glTF"):
   on nodes that are not joints are dropped.
 - skins (`load_skin`): the first node with a mesh and a skin; all its triangle
   primitives concatenated; bind matrices = inverses of `inverseBindMatrices` (identity
-  when absent); normals from `NORMAL`, else area-weighted face normals.
+  when absent); normals from `NORMAL`, else area-weighted face normals; weights
+  normalised per vertex (CesiumMan stores sums down to 0.18, as three.js also fixes).
 - `scale=` multiplies every translation (rest, keys, skin positions, bind matrices).
 
 Error codes (`FormatError`, with `Diagnostic.path` = JSON path, `offset` = GLB byte):
@@ -874,11 +875,14 @@ def _build_skin(doc: GltfFile, layout: _Layout, scale: float) -> Skin:
     if joints.size and (joints.max() >= len(skin_joints) or joints.min() < 0):
         raise doc.error("gltf-skin", f"JOINTS_0 holds joint {int(joints.max())}, the skin has {len(skin_joints)}",
                         mpath + ("primitives",))
+    weights = np.concatenate([part["weights"] for part in parts])
+    total = weights.sum(axis=1, keepdims=True)
+    weights = weights / np.where(total > 0, total, 1.0)     # some files store sums well below 1
     return Skin(
         positions=np.concatenate([part["positions"] for part in parts]) * scale,
         normals=np.concatenate([part["normals"] for part in parts]),
         joints=to_rig[joints],
-        weights=np.concatenate([part["weights"] for part in parts]),
+        weights=weights,
         triangles=np.concatenate(tris),
         bind_matrices=bind,
         source=doc.file,
