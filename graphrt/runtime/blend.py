@@ -1,0 +1,612 @@
+"""The blend nodes as pure batch functions: dissolve, add, subtract, scale, add_scale,
+bilinear, trilinear, weighted (blendspace), combine, mirror, clamp.
+
+Every function takes a `PoseLayout`, its input poses (`Pose`, batch axis B) each with a
+**weight** array (B,), its control values ((B,) arrays or scalars), and an optional
+``out`` pose to write into (which may be one of the inputs); it returns
+``(pose, weight)``. Nothing is kept between calls.
+
+Channel rules (per float kind of the layout; quaternions are unit, (w, x, y, z)):
+
+| node      | linear float   | angle float                | scale float      | quaternion                    |
+|-----------|----------------|----------------------------|------------------|-------------------------------|
+| dissolve  | (1−t)a + t b   | a + t·wrap(b − a)          | a·(b/a)^t        | slerp(a, b, t), short way     |
+| add       | a + b          | a + b                      | a·b              | qa ⊗ qb                       |
+| subtract  | a − b          | wrap(a − b)                | a / b            | qb⁻¹ ⊗ qa                     |
+| scale     | f·a            | f·a                        | a^f              | slerp(1, q, f) = q^f          |
+| add_scale | base + f·d     | base + f·d                 | base·d^f         | q_base ⊗ q_d^f                |
+
+so that ``add(b, subtract(a, b)) == a`` (angles modulo 2π). ``wrap`` moves an angle by
+whole turns into [−π, π]; results are never wrapped, so a continuous input stays
+continuous. `bilinear` / `trilinear` are nested dissolves (s first, then t, then u);
+`weighted` (blendspace) is the weighted mean: linear floats Σ cᵢxᵢ, angles the mean of
+the short-way differences from the heaviest sample, scale floats the weighted geometric
+mean, quaternions the normalised Σ cᵢ·±qᵢ (each on the heaviest sample's hemisphere).
+t, s, u are clamped to [0, 1]; f may be any real.
+
+Weight rules (the weight of a pose input says how present it is: a stopped player has
+weight 0, a playing one 1):
+
+- a blend node multiplies each input's blend coefficient by the input's weight and
+  renormalises: ``dissolve(a, 1, b, 0, t) == a`` for every t (the stopped input is left
+  out). An input whose coefficient or weight is 0 is never read: its rows may hold
+  anything, even NaN;
+- when no input contributes (all effective coefficients 0) the output is the rest pose
+  with weight 0 — e.g. ``dissolve(a, 0, b, 1, t=0)``;
+- the output weight is the largest weight among the contributing inputs, so weights
+  0 and 1 stay 0 and 1;
+- `add` / `add_scale`: a missing delta (weight 0) adds nothing, a missing base is the
+  rest pose; `subtract`: a missing input is the rest pose; `combine`: a missing base is
+  the rest pose and a missing part is skipped; `scale`, `mirror`, `clamp`: a missing
+  input gives the rest pose. Their output weight is the largest input weight.
+"""
+from __future__ import annotations
+
+from typing import Sequence
+
+import numpy as np
+
+from ..pose import Pose
+from . import kernels as K
+from .layout import MaskIndices, PoseLayout
+
+__all__ = [
+    "dissolve", "add", "subtract", "scale", "add_scale", "bilinear", "trilinear", "multilinear",
+    "weighted", "combine", "CombinePart", "mirror", "clamp", "normalize_coefficients",
+    "dissolve_coefficients", "new_like",
+]
+
+Weights = "np.ndarray | float"
+
+
+# -- small helpers ------------------------------------------------------------------------
+
+def new_like(pose: Pose) -> Pose:
+    """An uninitialised pose of the same shape, dtype and quaternion memory order."""
+    floats = np.empty_like(pose.floats)
+    q = pose.quats
+    if q.ndim == 3 and q.strides[-1] > q.strides[0] and q.shape[0] > 1:
+        quats = np.empty((4,) + q.shape[:2], dtype=q.dtype).transpose(1, 2, 0)
+    else:
+        quats = np.empty(q.shape, dtype=q.dtype)
+    return Pose(floats, quats)
+
+
+def _out(out: Pose | None, like: Pose) -> Pose:
+    return new_like(like) if out is None else out
+
+
+def _vec(x, batch: int, dtype) -> np.ndarray:
+    """A (B,) array of `dtype` from a scalar or an array."""
+    a = np.asarray(x, dtype=dtype)
+    if a.ndim == 0:
+        return np.full(batch, a, dtype=dtype)
+    return a.reshape(batch)
+
+
+def _unit(x, batch: int, dtype) -> np.ndarray:
+    v = _vec(x, batch, dtype)
+    return np.clip(v, 0.0, 1.0)
+
+
+def _copy_rows(dst: Pose, src: Pose, rows: np.ndarray) -> None:
+    dst.floats[rows] = src.floats[rows]
+    dst.quats[rows] = src.quats[rows]
+
+
+def _rest_rows(layout: PoseLayout, out: Pose, rows: np.ndarray) -> None:
+    """Rows `rows` (boolean (B,)) of `out` set to the rest pose."""
+    if rows.any():
+        c = layout.constants(out.floats.dtype)
+        out.floats[rows] = c["rest_floats"]
+        out.quats[rows] = c["rest_quats"].astype(out.quats.dtype)
+
+
+def _rest_like(layout: PoseLayout, like: Pose) -> Pose:
+    return layout.rest_pose(like.batch, like.floats.dtype)
+
+
+# -- float kernels ------------------------------------------------------------------------
+
+def _float_lerp(layout: PoseLayout, a: np.ndarray, b: np.ndarray, t: np.ndarray, out: np.ndarray,
+                cols: np.ndarray | None = None) -> None:
+    """out = lerp of float rows by kind; `t` (B,). `cols` restricts kinds to a column subset
+    (the arrays are then already that subset)."""
+    c = layout.constants(a.dtype)
+    period, inv_period = c["period"], c["inv_period"]
+    kinds = layout.kinds
+    if cols is not None:
+        period, inv_period, kinds = period[cols], inv_period[cols], kinds[cols]
+        has_angle = bool(np.any(inv_period))
+        scale_cols = np.flatnonzero(kinds == 2)
+    else:
+        has_angle = layout.has_angles
+        scale_cols = layout.scale
+    d = b - a
+    if has_angle:
+        d -= period * np.rint(d * inv_period)
+    tt = t[:, None]
+    sc_a = sc_b = None
+    if scale_cols.size:
+        sc_a, sc_b = a[:, scale_cols], b[:, scale_cols]
+    d *= tt
+    np.add(a, d, out=out)
+    if sc_a is not None:
+        out[:, scale_cols] = _geo_lerp(sc_a, sc_b, tt)
+
+
+def _geo_lerp(a: np.ndarray, b: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """a·(b/a)^t for positive values; the plain lerp where a value is not positive."""
+    pos = (a > 0) & (b > 0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        geo = a * np.power(np.where(pos, b / np.where(pos, a, 1.0), 1.0), t)
+    if pos.all():
+        return geo
+    return np.where(pos, geo, a + t * (b - a))
+
+
+def _lerp_pose(layout: PoseLayout, a: Pose, b: Pose, t: np.ndarray, out: Pose) -> Pose:
+    """Dissolve without weights: floats by kind, quats slerp. Rows with t = 0 (t = 1)
+    are exact copies of `a` (`b`); the other input's values in those rows only reach
+    those rows, which are overwritten, so they may hold anything (NaN included)."""
+    zero = t <= 0.0
+    one = t >= 1.0
+    any_zero, any_one = bool(zero.any()), bool(one.any())
+    # Saved before `out` (which may be an input) is written.
+    keep_a = (a.floats[zero], a.quats[zero]) if any_zero else None
+    keep_b = (b.floats[one], b.quats[one]) if any_one else None
+    if any_zero or any_one:
+        with np.errstate(invalid="ignore", over="ignore"):
+            _float_lerp(layout, a.floats, b.floats, t, out.floats)
+            if out.quats.shape[1]:
+                K.qslerp(a.quats, b.quats, t[:, None], out=out.quats)
+        if keep_a is not None:
+            out.floats[zero], out.quats[zero] = keep_a
+        if keep_b is not None:
+            out.floats[one], out.quats[one] = keep_b
+        return out
+    _float_lerp(layout, a.floats, b.floats, t, out.floats)
+    if out.quats.shape[1]:
+        K.qslerp(a.quats, b.quats, t[:, None], out=out.quats)
+    return out
+
+
+# -- coefficients -------------------------------------------------------------------------
+
+def normalize_coefficients(coeffs: np.ndarray, weights: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Effective blend coefficients of K inputs: ``e = c·w / Σ c·w``.
+
+    `coeffs` and `weights` are (B, K). Returns ``(e (B, K), out_weight (B,), dead (B,))``
+    where `out_weight` is the largest weight among inputs with ``e > 0`` and `dead` marks
+    rows where nothing contributes (e is 0 there and the node outputs the rest pose).
+    H7 can call this alone to know which inputs to sample.
+    """
+    c = np.asarray(coeffs, dtype=np.float64)
+    w = np.asarray(weights, dtype=np.float64)
+    e = np.clip(c, 0.0, None) * np.clip(w, 0.0, None)
+    total = e.sum(axis=1)
+    dead = total <= 0.0
+    e /= np.where(dead, 1.0, total)[:, None]
+    out_w = np.where(e > 0.0, w, 0.0).max(axis=1) if e.shape[1] else np.zeros(e.shape[0])
+    return e, out_w, dead
+
+
+def dissolve_coefficients(wa, wb, t) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """For a dissolve: ``(t_eff (B,), out_weight (B,), dead (B,))`` — the renormalised
+    factor (``t`` itself where both weights are equal and non-zero), the output weight
+    and the rows that output the rest pose."""
+    t = np.clip(np.asarray(t, dtype=np.float64), 0.0, 1.0)
+    wa = np.clip(np.asarray(wa, dtype=np.float64), 0.0, None)
+    wb = np.clip(np.asarray(wb, dtype=np.float64), 0.0, None)
+    t, wa, wb = np.broadcast_arrays(t, wa, wb)
+    ea = (1.0 - t) * wa
+    eb = t * wb
+    total = ea + eb
+    dead = total <= 0.0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t_eff = np.where(wa == wb, t, eb / np.where(dead, 1.0, total))
+    t_eff = np.where(dead, 0.0, t_eff)
+    out_w = np.where(dead, 0.0, np.maximum(np.where(ea > 0, wa, 0.0), np.where(eb > 0, wb, 0.0)))
+    return t_eff, out_w, dead
+
+
+# -- nodes --------------------------------------------------------------------------------
+
+def dissolve(layout: PoseLayout, a: Pose, wa, b: Pose, wb, t, *, out: Pose | None = None) -> tuple[Pose, np.ndarray]:
+    """Cross dissolve from `a` (t = 0) to `b` (t = 1); t clamped to [0, 1].
+
+    Floats lerp (angles the short way, scale geometrically), quaternions slerp the short
+    way. Weights: the factor is renormalised over the inputs present
+    (``t_eff = t·wb / ((1−t)·wa + t·wb)``); rest pose with weight 0 when neither is.
+    ``wa = wb = None`` means both present (the fast path).
+    """
+    batch, dtype = a.batch, a.floats.dtype
+    result = _out(out, a)
+    if wa is None and wb is None:
+        t_eff = np.clip(_vec(t, batch, dtype), 0.0, 1.0)
+        _lerp_pose(layout, a, b, t_eff, result)
+        return result, np.ones(batch)
+    t_eff, out_w, dead = dissolve_coefficients(_weight(wa, batch), _weight(wb, batch), _vec(t, batch, np.float64))
+    _lerp_pose(layout, a, b, t_eff.astype(dtype), result)
+    _rest_rows(layout, result, dead)
+    return result, out_w
+
+
+def _weight(w, batch: int) -> np.ndarray:
+    """A (B,) float64 weight array; None means present (1)."""
+    if w is None:
+        return np.ones(batch)
+    return np.clip(_vec(w, batch, np.float64), 0.0, None)
+
+
+def _present(w, batch: int) -> tuple[np.ndarray, np.ndarray]:
+    w = _weight(w, batch)
+    return w, w > 0.0
+
+
+def _additive(layout: PoseLayout, base: Pose, delta: Pose, f: np.ndarray | None, out: Pose) -> Pose:
+    """out = base ⊕ f·delta (f None: f = 1). `out` may be base or delta."""
+    dtype = base.floats.dtype
+    scale_cols = layout.scale
+    d = delta.floats if f is None else delta.floats * f[:, None]
+    sc = None
+    if scale_cols.size:
+        db = delta.floats[:, scale_cols]
+        sc = base.floats[:, scale_cols] * (db if f is None else np.power(np.abs(db), f[:, None]) * np.sign(db))
+    np.add(base.floats, d, out=out.floats)
+    if sc is not None:
+        out.floats[:, scale_cols] = sc
+    if out.quats.shape[1]:
+        dq = delta.quats if f is None else K.qpow(delta.quats, f[:, None].astype(dtype))
+        K.qmul(base.quats, dq, out=out.quats)
+    return out
+
+
+def _fix_missing(layout: PoseLayout, result: Pose, base: Pose, delta: Pose, f, has_base: np.ndarray,
+                 has_delta: np.ndarray) -> None:
+    """Rows with a missing base: rest ⊕ f·delta; rows with a missing delta: the base."""
+    no_delta = ~has_delta & has_base
+    if no_delta.any():
+        _copy_rows(result, base, no_delta)
+    no_base = ~has_base & has_delta
+    if no_base.any():
+        rows = np.flatnonzero(no_base)
+        rest = layout.rest_pose(rows.size, base.floats.dtype)
+        part = _additive(layout, rest, delta.take(rows), None if f is None else f[rows], new_like(rest))
+        result.floats[rows], result.quats[rows] = part.floats, part.quats
+    _rest_rows(layout, result, ~has_base & ~has_delta)
+
+
+def add(layout: PoseLayout, a: Pose, wa, b: Pose, wb, *, out: Pose | None = None) -> tuple[Pose, np.ndarray]:
+    """a + b: floats add (scale kind multiplies), quaternions ``qa ⊗ qb`` (b applied first,
+    in a's frame: b is a delta on top of a). Missing b adds nothing; missing a is rest."""
+    batch = a.batch
+    wa, pa = _present(wa, batch)
+    wb, pb = _present(wb, batch)
+    complete = bool(pa.all() and pb.all())
+    if not complete and (out is a or out is b):
+        a, b = a.copy(), b.copy()
+    with np.errstate(invalid="ignore", over="ignore"):
+        result = _additive(layout, a, b, None, _out(out, a))
+    if not complete:
+        _fix_missing(layout, result, a, b, None, pa, pb)
+    return result, np.maximum(wa, wb)
+
+
+def subtract(layout: PoseLayout, a: Pose, wa, b: Pose, wb, *, out: Pose | None = None) -> tuple[Pose, np.ndarray]:
+    """a − b, the delta that `add` puts back: floats subtract (angles the short way,
+    wrapped into [−π, π]; scale kind divides), quaternions ``qb⁻¹ ⊗ qa``.
+    A missing input is the rest pose."""
+    batch, dtype = a.batch, a.floats.dtype
+    wa, pa = _present(wa, batch)
+    wb, pb = _present(wb, batch)
+    if not (pa.all() and pb.all()):
+        rest = layout.rest_pose(batch, dtype)
+        a = Pose(np.where(pa[:, None], a.floats, rest.floats), np.where(pa[:, None, None], a.quats, rest.quats))
+        b = Pose(np.where(pb[:, None], b.floats, rest.floats), np.where(pb[:, None, None], b.quats, rest.quats))
+    result = _out(out, a)
+    c = layout.constants(dtype)
+    sc = None
+    if layout.scale.size:
+        cols = layout.scale
+        with np.errstate(divide="ignore", invalid="ignore"):
+            sc = a.floats[:, cols] / b.floats[:, cols]
+    np.subtract(a.floats, b.floats, out=result.floats)
+    if layout.has_angles:
+        result.floats -= c["period"] * np.rint(result.floats * c["inv_period"])
+    if sc is not None:
+        result.floats[:, layout.scale] = sc
+    if result.quats.shape[1]:
+        K.qconj_mul(b.quats, a.quats, out=result.quats)
+    w = np.maximum(wa, wb)
+    _rest_rows(layout, result, w <= 0.0)
+    return result, w
+
+
+def scale(layout: PoseLayout, a: Pose, wa, f, *, out: Pose | None = None) -> tuple[Pose, np.ndarray]:
+    """f·a: linear and angle floats multiply by f, scale kind raises to the power f,
+    quaternions ``slerp(identity, q, f) = q^f`` the short way (any real f: f > 1
+    overshoots, f < 0 turns the other way). ``scale(a, 0)`` is the additive identity,
+    ``scale(a, 1) == a``. A missing input gives the rest pose."""
+    batch, dtype = a.batch, a.floats.dtype
+    wa, pa = _present(wa, batch)
+    fv = _vec(f, batch, dtype)
+    result = _out(out, a)
+    sc = None
+    if layout.scale.size:
+        cols = layout.scale
+        v = a.floats[:, cols]
+        sc = np.sign(v) * np.power(np.abs(v), fv[:, None])
+    np.multiply(a.floats, fv[:, None], out=result.floats)
+    if sc is not None:
+        result.floats[:, layout.scale] = sc
+    if result.quats.shape[1]:
+        K.qpow(a.quats, fv[:, None], out=result.quats)
+    _rest_rows(layout, result, ~pa)
+    return result, wa
+
+
+def add_scale(layout: PoseLayout, base: Pose, wbase, delta: Pose, wdelta, f, *,
+              out: Pose | None = None) -> tuple[Pose, np.ndarray]:
+    """base + f·delta in one pass (the lecture's precomputed body-turn blender):
+    floats ``base + f·d`` (scale kind ``base·d^f``), quaternions ``q_base ⊗ q_d^f``.
+    Equal to ``add(base, scale(delta, f))``. Missing delta: base; missing base: rest."""
+    batch, dtype = base.batch, base.floats.dtype
+    wb, pb = _present(wbase, batch)
+    wd, pd = _present(wdelta, batch)
+    fv = _vec(f, batch, dtype)
+    complete = bool(pb.all() and pd.all())
+    if not complete and (out is base or out is delta):
+        base, delta = base.copy(), delta.copy()
+    with np.errstate(invalid="ignore", over="ignore"):
+        result = _additive(layout, base, delta, fv, _out(out, base))
+    if not complete:
+        _fix_missing(layout, result, base, delta, fv, pb, pd)
+    return result, np.maximum(wb, wd)
+
+
+def multilinear(layout: PoseLayout, poses: Sequence[Pose], weights: Sequence, factors: Sequence, *,
+                out: Pose | None = None) -> tuple[Pose, np.ndarray]:
+    """Nested dissolves over 2^D corner poses (D = len(factors)) in binary corner order:
+    corner i has bit d of i set where factor d is 1 (bilinear: p00, p10, p01, p11).
+
+    Dissolve along factor 0 first (pairs 0-1, 2-3, …), then factor 1, … Each inner
+    factor is renormalised by the weights of the corners below it, so the effective
+    coefficient of every corner is exactly ``Π(factor or 1 − factor)·w / Σ``.
+    """
+    d = len(factors)
+    n = 1 << d
+    if weights is None:
+        weights = [None] * n
+    if len(poses) != n or len(weights) != n:
+        raise ValueError(f"{d} factors need {n} corner poses and weights, got {len(poses)} and {len(weights)}")
+    batch, dtype = poses[0].batch, poses[0].floats.dtype
+    f = [np.clip(_vec(x, batch, np.float64), 0.0, 1.0) for x in factors]
+    w = [_weight(x, batch) for x in weights]
+    # Effective (unnormalised) coefficient of each corner, for the output weight.
+    coeff = np.ones((batch, n))
+    for i in range(n):
+        for k in range(d):
+            coeff[:, i] *= f[k] if (i >> k) & 1 else 1.0 - f[k]
+    _, out_w, dead = normalize_coefficients(coeff, np.stack(w, axis=1))
+
+    level_poses = list(poses)
+    level_mass = [coeff[:, i] * w[i] for i in range(n)]      # Σ of e over each sub-cube
+    uniform = np.all(np.stack(w, axis=1) == w[0][:, None], axis=1)
+    result = None
+    for k in range(d):
+        next_poses, next_mass = [], []
+        last = k == d - 1
+        for j in range(0, len(level_poses), 2):
+            m0, m1 = level_mass[j], level_mass[j + 1]
+            total = m0 + m1
+            with np.errstate(divide="ignore", invalid="ignore"):
+                t = np.where(uniform, f[k], m1 / np.where(total > 0, total, 1.0))
+            t = np.where(total > 0, t, np.where(m1 > 0, 1.0, 0.0))
+            target = _out(out, poses[0]) if last else new_like(poses[0])
+            _lerp_pose(layout, level_poses[j], level_poses[j + 1], t.astype(dtype), target)
+            next_poses.append(target)
+            next_mass.append(total)
+        level_poses, level_mass = next_poses, next_mass
+    result = level_poses[0]
+    _rest_rows(layout, result, dead)
+    return result, out_w
+
+
+def bilinear(layout: PoseLayout, poses: Sequence[Pose], weights: Sequence, s, t, *,
+             out: Pose | None = None) -> tuple[Pose, np.ndarray]:
+    """Four corner poses ``[p00, p10, p01, p11]`` at (s, t) = (0,0) (1,0) (0,1) (1,1):
+    ``dissolve(dissolve(p00, p10, s), dissolve(p01, p11, s), t)``, s and t in [0, 1]."""
+    return multilinear(layout, poses, weights, (s, t), out=out)
+
+
+def trilinear(layout: PoseLayout, poses: Sequence[Pose], weights: Sequence, s, t, u, *,
+              out: Pose | None = None) -> tuple[Pose, np.ndarray]:
+    """Eight corner poses in binary order 000, 100, 010, 110, 001, 101, 011, 111 of
+    (s, t, u): nested dissolves along s, then t, then u."""
+    return multilinear(layout, poses, weights, (s, t, u), out=out)
+
+
+def weighted(layout: PoseLayout, poses: Sequence[Pose], weights, coeffs, *,
+             out: Pose | None = None) -> tuple[Pose, np.ndarray]:
+    """The weighted mean of K poses (blendspace): `coeffs` (B, K) blend coefficients
+    (e.g. `Blendspace.weights`), `weights` (B, K) or K arrays (B,) the inputs' weights.
+
+    Effective coefficients ``e = c·w / Σ c·w`` (`normalize_coefficients`). Inputs whose
+    column of e is all zero are skipped (never read). Exact at a sample: a row whose
+    e is one-hot returns that input (quaternions normalised).
+    """
+    kk = len(poses)
+    batch, dtype = poses[0].batch, poses[0].floats.dtype
+    c = np.asarray(coeffs, dtype=np.float64).reshape(batch, kk)
+    if weights is None:
+        w = np.ones((batch, kk))
+    elif isinstance(weights, np.ndarray) and weights.shape == (batch, kk):
+        w = weights
+    else:
+        w = np.stack([_weight(x, batch) for x in weights], axis=1)
+    e, out_w, dead = normalize_coefficients(c, w)
+    used = [k for k in range(kk) if e[:, k].any()]
+    result = _out(out, poses[0])
+    if not used:
+        _rest_rows(layout, result, np.ones(batch, dtype=bool))
+        return result, out_w
+    # The heaviest sample of each row: the angle and hemisphere reference.
+    heavy = np.argmax(e, axis=1)
+    ef = e.astype(dtype)
+    floats, quats = _weighted_floats(layout, poses, ef, used, heavy), None
+    if result.quats.shape[1]:
+        quats = _weighted_quats(poses, ef, used, heavy)
+    result.floats[...] = floats
+    if quats is not None:
+        result.quats[...] = quats
+    _rest_rows(layout, result, dead)
+    return result, out_w
+
+
+def _select_rows(poses: Sequence[Pose], used: list[int], heavy: np.ndarray, attr: str) -> np.ndarray:
+    ref = getattr(poses[used[0]], attr).copy()
+    for k in used[1:]:
+        rows = heavy == k
+        if rows.any():
+            ref[rows] = getattr(poses[k], attr)[rows]
+    return ref
+
+
+def _weighted_floats(layout: PoseLayout, poses: Sequence[Pose], e: np.ndarray, used: list[int],
+                     heavy: np.ndarray) -> np.ndarray:
+    c = layout.constants(e.dtype)
+    acc = np.zeros_like(poses[used[0]].floats)
+    ref = _select_rows(poses, used, heavy, "floats") if layout.has_angles else None
+    for k in used:
+        x = poses[k].floats
+        ek = e[:, k:k + 1]
+        if ref is not None:
+            d = x - ref
+            # Linear columns: d + ref == x, so the sum is Σ e·x; angles: short-way differences.
+            d -= c["period"] * np.rint(d * c["inv_period"])
+            d *= ek
+            acc += d
+        else:
+            acc += x * ek
+    if ref is not None:
+        acc += ref
+    if layout.scale.size:
+        cols = layout.scale
+        logs = np.zeros((acc.shape[0], cols.size), dtype=acc.dtype)
+        for k in used:
+            v = poses[k].floats[:, cols]
+            with np.errstate(divide="ignore"):
+                logs += e[:, k:k + 1] * np.log(np.where(v > 0, v, 1.0))
+        acc[:, cols] = np.exp(logs)
+    return acc
+
+
+def _weighted_quats(poses: Sequence[Pose], e: np.ndarray, used: list[int], heavy: np.ndarray) -> np.ndarray:
+    ref = _select_rows(poses, used, heavy, "quats")
+    acc = np.zeros_like(ref)
+    for k in used:
+        q = poses[k].quats
+        coef = np.copysign(e[:, k:k + 1], K.qdot(q, ref))     # (B, N): weight on ref's hemisphere
+        for i in range(4):
+            acc[..., i] += coef * q[..., i]
+    return K.qnormalize(acc)
+
+
+class CombinePart:
+    """One part of a `combine`: a pose, its weight (presence), the columns it writes and
+    a blend weight in [0, 1] (an expression's values)."""
+
+    __slots__ = ("pose", "input_weight", "mask", "weight")
+
+    def __init__(self, pose: Pose, input_weight, mask: MaskIndices, weight=1.0):
+        self.pose = pose
+        self.input_weight = input_weight
+        self.mask = mask
+        self.weight = weight
+
+
+def combine(layout: PoseLayout, base: Pose | None, wbase, parts: Sequence[CombinePart], *,
+            out: Pose | None = None) -> tuple[Pose, np.ndarray]:
+    """Assemble a pose from parts: start from `base` (the rest pose when None or missing)
+    and, in order, dissolve each part's masked columns in by ``α = clip(weight)·w_part``
+    (α = 1 replaces them). Unmasked columns keep the base (or an earlier part)."""
+    first = base if base is not None else parts[0].pose
+    batch, dtype = first.batch, first.floats.dtype
+    wb = np.zeros(batch) if base is None else _weight(wbase, batch)
+    result = _out(out, first)
+    if base is None:
+        rest = layout.rest_pose(batch, dtype)
+        result.floats[...], result.quats[...] = rest.floats, rest.quats
+    else:
+        if result is not base:
+            result.floats[...], result.quats[...] = base.floats, base.quats
+        _rest_rows(layout, result, wb <= 0.0)
+    out_w = wb.copy()
+    for part in parts:
+        wp = _weight(part.input_weight, batch)
+        alpha = np.clip(_vec(part.weight, batch, np.float64), 0.0, 1.0) * np.minimum(wp, 1.0)
+        out_w = np.maximum(out_w, np.where(alpha > 0, wp, 0.0))
+        if not alpha.any() or part.mask.empty:
+            continue
+        full = bool((alpha >= 1.0).all())
+        fc, qc = part.mask.floats, part.mask.quats
+        if fc.size:
+            if full:
+                result.floats[:, fc] = part.pose.floats[:, fc]
+            else:
+                cur = result.floats[:, fc]
+                new = np.empty_like(cur)
+                _float_lerp(layout, cur, part.pose.floats[:, fc], alpha.astype(dtype), new, cols=fc)
+                keep = alpha <= 0.0
+                new[keep] = cur[keep]
+                result.floats[:, fc] = new
+        if qc.size:
+            if full:
+                result.quats[:, qc] = part.pose.quats[:, qc]
+            else:
+                cur = result.quats[:, qc]
+                new = K.qslerp(cur, np.where((alpha > 0)[:, None, None], part.pose.quats[:, qc], cur),
+                               alpha.astype(dtype)[:, None])
+                result.quats[:, qc] = new
+    return result, out_w
+
+
+def mirror(layout: PoseLayout, a: Pose, wa, *, out: Pose | None = None) -> tuple[Pose, np.ndarray]:
+    """Swap left/right partners and flip signs by the rig's mirror table (mover
+    extras mirror across the same plane: ``mover.tx``, ``mover.ry``, ``mover.rz`` flip for
+    plane x). Mirroring twice gives the input back. A missing input gives the rest pose."""
+    batch = a.batch
+    wa, pa = _present(wa, batch)
+    dtype = a.floats.dtype
+    c = layout.constants(dtype)
+    floats = a.floats[:, layout.float_mirror] * c["float_mirror_sign"]
+    quats = a.quats[:, layout.quat_mirror] * c["quat_reflect"].astype(a.quats.dtype)
+    table = layout.mirror_table
+    if table is not None:
+        # Model-space rigs: H1's table does the rest-frame corrections on the rig's part.
+        rig_part = table.apply(Pose(a.floats[:, : layout.num_rig_floats], a.quats))
+        floats[:, : layout.num_rig_floats] = rig_part.floats
+        quats = rig_part.quats
+    result = _out(out, a)
+    result.floats[...] = floats
+    result.quats[...] = quats
+    _rest_rows(layout, result, ~pa)
+    return result, wa
+
+
+def clamp(layout: PoseLayout, a: Pose, wa, *, out: Pose | None = None) -> tuple[Pose, np.ndarray]:
+    """Every float with a rig limit clamped to [min, max] (raw values: an angle is not
+    wrapped first). Quaternions pass through. Idempotent. Missing input: rest pose."""
+    batch = a.batch
+    wa, pa = _present(wa, batch)
+    result = _out(out, a)
+    if result is not a:
+        result.floats[...] = a.floats
+        result.quats[...] = a.quats
+    cols = layout.limited
+    if cols.size:
+        c = layout.constants(a.floats.dtype)
+        result.floats[:, cols] = np.clip(result.floats[:, cols], c["lo"][cols], c["hi"][cols])
+    _rest_rows(layout, result, ~pa)
+    return result, wa
