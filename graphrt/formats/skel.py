@@ -32,6 +32,7 @@ import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from ..mirror import with_mirror_tables
 from ..rig import FloatChannel, FloatKind, Joint, Rig
 from .tokens import TokenReader, read_text
 
@@ -145,20 +146,11 @@ def build_rig(joints: list[SkelJoint], name: str, source: str | None, scale: flo
             boxmax=_scaled(j.boxmax, scale) if j.boxmax else None,
         ))
     rig = Rig(name=name, joints=tuple(rig_joints), floats=tuple(floats), quats=(), source=source)
-    return _with_mirror(rig)
+    return with_mirror_tables(rig)   # partners and signs from joint names (graphrt.mirror)
 
 
 def _scaled(v: tuple[float, float, float], scale: float) -> tuple[float, float, float]:
     return (v[0] * scale, v[1] * scale, v[2] * scale)
-
-
-def _with_mirror(rig: Rig) -> Rig:
-    """Mirror partners and signs from H1's name rules (`graphrt.mirror`)."""
-    try:
-        from ..mirror import with_mirror_tables
-    except ImportError:  # graphrt.mirror not written yet: partners stay "none"
-        return rig
-    return with_mirror_tables(rig)
 
 
 def load_rig(path: str | os.PathLike, *, scale: float = 1.0, name: str | None = None) -> Rig:
