@@ -137,37 +137,42 @@ def _blend_factor(t, dtype) -> np.ndarray:
 
 
 def nlerp(a, b, t) -> np.ndarray:
-    """Normalised lerp the short way: ``normalize(a + t·(±b − a))``. Cheap, not constant speed."""
+    """Normalised lerp the short way: ``normalize((1 − t)·a + t·(±b))``. Cheap, not constant speed."""
     a = _asquat(a)
     b = _asquat(b)
     dtype = _float_dtype(a, b)
-    t = _blend_factor(t, dtype)
-    b = np.where((dot(a, b) < 0.0)[..., None], -b, b)
-    return normalize(a + t * (b - a))
+    t = np.asarray(t, dtype=dtype)
+    sign = np.copysign(dtype.type(1.0), dot(a, b))      # −1 takes the short way
+    out = a * (1.0 - t)[..., None]
+    out += b * (t * sign)[..., None]
+    norm = np.sqrt(dot(out, out))
+    out /= np.where(norm > 0.0, norm, dtype.type(1.0))[..., None]
+    return out
 
 
 def slerp(a, b, t) -> np.ndarray:
     """Spherical linear interpolation the short way, ``t`` in [0, 1] (beyond extrapolates).
 
-    ``t`` broadcasts against the batch shape. The angle comes from
-    ``2·atan2(|a−b|, |a+b|)`` and the weights from sinc ratios, so nearly equal
-    quaternions blend smoothly (the limit is the plain lerp) with no division by ~0.
+    ``t`` broadcasts against the batch shape. Inputs are unit quaternions. Below a 4D
+    angle of 1e-6 between them the weights become the plain lerp's (the two agree there
+    to rounding), so nearly equal quaternions never divide by ~0; above it the angle's
+    rounding error is bounded by the weights' sensitivity, which shrinks with the angle.
     """
     a = _asquat(a)
     b = _asquat(b)
     dtype = _float_dtype(a, b)
     t = np.asarray(t, dtype=dtype)
     d = dot(a, b)
-    b = np.where((d < 0.0)[..., None], -b, b)
-    diff = a - b
-    summ = a + b
-    # theta: the 4D angle between a and b (half the rotation angle between them), in [0, π/2].
-    theta = 2.0 * np.arctan2(np.sqrt(dot(diff, diff)), np.sqrt(dot(summ, summ)))
+    sign = np.copysign(dtype.type(1.0), d)              # −1 takes the short way
+    theta = np.arccos(np.minimum(np.abs(d), 1.0))       # 4D angle, half the rotation between them
+    small = theta < 1e-6
+    inv_sin = 1.0 / np.where(small, 1.0, np.sin(theta))
     one_minus_t = 1.0 - t
-    inv_sinc = 1.0 / _sinc(theta)
-    w0 = (one_minus_t * _sinc(one_minus_t * theta) * inv_sinc)[..., None]
-    w1 = (t * _sinc(t * theta) * inv_sinc)[..., None]
-    return (w0 * a + w1 * b).astype(dtype, copy=False)
+    w0 = np.where(small, one_minus_t, np.sin(one_minus_t * theta) * inv_sin)
+    w1 = np.where(small, t, np.sin(t * theta) * inv_sin) * sign
+    out = a * w0[..., None]
+    out += b * w1[..., None]
+    return out
 
 
 def log(q) -> np.ndarray:
@@ -195,14 +200,18 @@ def power(q, f) -> np.ndarray:
     batch shape. ``power(q, 0)`` is the identity, ``power(q, 1) == ±q``,
     ``power(q, 2) == q ⊗ q``. Equal to ``slerp(identity, q, f)``.
     """
-    q = canonical(q)
+    q = _asquat(q)
     f = np.asarray(f, dtype=q.dtype)
+    w = q[..., 0]
     v = q[..., 1:]
-    half = np.arctan2(np.sqrt(np.sum(v * v, axis=-1)), q[..., 0])
+    vn = np.sqrt(v[..., 0] * v[..., 0] + v[..., 1] * v[..., 1] + v[..., 2] * v[..., 2])
+    half = np.arctan2(vn, np.abs(w))                    # |w|: from the identity the short way
+    angle = f * half
     out = np.empty(np.broadcast_shapes(q.shape, f.shape + (4,)), dtype=q.dtype)
-    out[..., 0] = np.cos(f * half)
-    # sin(f·θ)/sin(θ) written with sinc so θ → 0 gives f.
-    out[..., 1:] = v * (f * _sinc(f * half) / _sinc(half))[..., None]
+    out[..., 0] = np.cos(angle)
+    # sin(f·θ)/sin(θ) along the unit axis v/|v|; v = 0 gives 0 whatever the factor.
+    k = np.sin(angle) / np.where(vn > 0.0, vn, 1.0) * np.copysign(q.dtype.type(1.0), w)
+    out[..., 1:] = v * k[..., None]
     return out
 
 

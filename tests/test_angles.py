@@ -2,14 +2,16 @@
 from __future__ import annotations
 
 import numpy as np
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from graphrt.angles import angle_lerp, difference, wrap
 
 any_angle = st.floats(-50.0, 50.0, allow_nan=False)
+quick = settings(deadline=None)
 
 
+@quick
 @given(any_angle)
 def test_wrap_range_and_equivalence(a):
     w = float(wrap(a))
@@ -33,6 +35,7 @@ def test_lerp_across_pi_takes_the_short_way():
     assert np.isclose(wrap(angle_lerp(b, a, 0.5)), np.pi)
 
 
+@quick
 @given(any_angle, any_angle, st.floats(0.0, 1.0))
 def test_lerp_is_short_and_exact_at_ends(a, b, t):
     r = float(angle_lerp(a, b, t))

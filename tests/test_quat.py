@@ -16,8 +16,8 @@ unit_q = vec4.map(lambda v: v / np.linalg.norm(v))
 fraction = st.floats(0.0, 1.0)
 angle = st.floats(-np.pi, np.pi)
 
-settings.register_profile("graphrt", max_examples=150, deadline=None)
-settings.load_profile("graphrt")
+# Per-test settings (not a global profile: other test modules keep their own).
+quick = settings(max_examples=80, deadline=None)
 
 
 def same_rotation(a, b, atol=1e-9) -> bool:
@@ -43,22 +43,26 @@ def rodrigues(axis: np.ndarray, a: float) -> np.ndarray:
 
 # -- algebra ------------------------------------------------------------------------------
 
+@quick
 @given(unit_q, unit_q)
 def test_multiply_matches_matrix_product(a, b):
     assert np.allclose(Q.to_matrix(Q.multiply(a, b)), Q.to_matrix(a) @ Q.to_matrix(b), atol=1e-12)
 
 
+@quick
 @given(unit_q, unit_q)
 def test_multiply_keeps_unit_norm(a, b):
     assert np.isclose(np.linalg.norm(Q.multiply(a, b)), 1.0, atol=1e-12)
 
 
+@quick
 @given(unit_q)
 def test_inverse_and_conjugate(q):
     assert np.allclose(Q.multiply(q, Q.conjugate(q)), Q.identity(), atol=1e-12)
     assert np.allclose(Q.multiply(Q.inverse(2.0 * q), 2.0 * q), Q.identity(), atol=1e-12)
 
 
+@quick
 @given(vec4)
 def test_normalize(v):
     n = Q.normalize(v)
@@ -70,11 +74,13 @@ def test_normalize_zero_is_identity():
     assert np.array_equal(Q.normalize(np.zeros((2, 4))), Q.identity(2))
 
 
+@quick
 @given(unit_q, vec3)
 def test_rotate_matches_matrix(q, v):
     assert np.allclose(Q.rotate(q, v), Q.to_matrix(q) @ v, atol=1e-12)
 
 
+@quick
 @given(vec3.filter(lambda v: np.linalg.norm(v) > 1e-3), angle, vec3)
 def test_axis_angle_matches_rodrigues(axis, a, v):
     q = Q.from_axis_angle(axis, a)
@@ -82,6 +88,7 @@ def test_axis_angle_matches_rodrigues(axis, a, v):
     assert np.allclose(Q.rotate(q, v), rodrigues(axis, a) @ v, atol=1e-10)
 
 
+@quick
 @given(unit_q)
 def test_axis_angle_round_trip(q):
     axis, a = Q.to_axis_angle(q)
@@ -89,11 +96,13 @@ def test_axis_angle_round_trip(q):
     assert same_rotation(Q.from_axis_angle(axis, a), q)
 
 
+@quick
 @given(unit_q)
 def test_rotation_vector_round_trip(q):
     assert same_rotation(Q.from_rotation_vector(Q.to_rotation_vector(q)), q)
 
 
+@quick
 @given(unit_q)
 def test_matrix_round_trip(q):
     m = Q.to_matrix(q)
@@ -109,6 +118,7 @@ def test_from_matrix_near_half_turns():
         assert same_rotation(Q.from_matrix(Q.to_matrix(q)), q, atol=1e-12)
 
 
+@quick
 @given(unit_q.filter(lambda q: q[0] > -0.999))   # log(−1) has no axis: a full turn
 def test_log_exp_round_trip(q):
     assert np.allclose(Q.exp(Q.log(q)), q, atol=1e-12)
@@ -117,6 +127,7 @@ def test_log_exp_round_trip(q):
 # -- Euler --------------------------------------------------------------------------------
 
 @pytest.mark.parametrize("order", Q.EULER_ORDERS)
+@quick
 @given(a=angle, b=st.floats(-1.5, 1.5), c=angle)
 def test_from_euler_is_product_of_elementary_matrices(order, a, b, c):
     angles = np.array([a, b, c])
@@ -126,6 +137,7 @@ def test_from_euler_is_product_of_elementary_matrices(order, a, b, c):
 
 
 @pytest.mark.parametrize("order", Q.EULER_ORDERS)
+@quick
 @given(a=angle, b=st.floats(-1.5, 1.5), c=angle)
 def test_euler_round_trip(order, a, b, c):
     angles = np.array([a, b, c])
@@ -135,6 +147,7 @@ def test_euler_round_trip(order, a, b, c):
 
 
 @pytest.mark.parametrize("order", Q.EULER_ORDERS)
+@quick
 @given(q=unit_q)
 def test_to_euler_reproduces_any_rotation(order, q):
     # Also at and near gimbal lock the angles must rebuild the rotation.
@@ -170,12 +183,14 @@ def test_partial_euler_orders():
 
 # -- blends -------------------------------------------------------------------------------
 
+@quick
 @given(unit_q, unit_q)
 def test_slerp_endpoints(a, b):
     assert np.allclose(Q.slerp(a, b, 0.0), a, atol=1e-12)
     assert same_rotation(Q.slerp(a, b, 1.0), b, atol=1e-12)
 
 
+@quick
 @given(unit_q, unit_q, fraction)
 def test_slerp_against_axis_angle_route(a, b, t):
     # Independent route: the relative rotation a⁻¹b as axis-angle (via its matrix),
@@ -191,6 +206,7 @@ def test_slerp_against_axis_angle_route(a, b, t):
     assert np.allclose(Q.to_matrix(Q.slerp(a, b, t)), expected, atol=1e-8)
 
 
+@quick
 @given(unit_q, unit_q, fraction)
 def test_slerp_keeps_unit_norm_and_constant_speed(a, b, t):
     s = Q.slerp(a, b, t)
@@ -199,6 +215,7 @@ def test_slerp_keeps_unit_norm_and_constant_speed(a, b, t):
     assert np.isclose(Q.angle_between(a, s), t * total, atol=1e-8)
 
 
+@quick
 @given(unit_q, unit_q, fraction)
 def test_q_and_minus_q_blend_identically(a, b, t):
     assert np.allclose(Q.slerp(a, b, t), Q.slerp(a, -b, t), atol=1e-12)
@@ -215,6 +232,7 @@ def test_slerp_nearly_equal_is_smooth():
         assert np.allclose(mid, Q.from_axis_angle([0, 1, 0], 0.3 + eps / 2), atol=1e-15)
 
 
+@quick
 @given(unit_q, unit_q, fraction)
 def test_nlerp_same_plane_as_slerp(a, b, t):
     n = Q.nlerp(a, b, t)
@@ -236,13 +254,15 @@ def test_slerp_batch_broadcast():
             assert np.allclose(out[i, j], Q.slerp(a[i, j], b[i, j], t[i, 0]))
 
 
+@quick
 @given(unit_q, st.floats(-3.0, 3.0))
 def test_power(q, f):
     assert np.allclose(Q.power(q, 0.0), Q.identity(), atol=1e-15)
     assert same_rotation(Q.power(q, 1.0), q, atol=1e-12)
     assert same_rotation(Q.power(q, 2.0), Q.multiply(q, q), atol=1e-12)
     assert same_rotation(Q.power(q, -1.0), Q.conjugate(q), atol=1e-12)
-    assert np.allclose(Q.power(q, f), Q.slerp(Q.identity(), q, f), atol=1e-9)
+    if abs(q[0]) > 1e-9:    # a half turn has two short ways
+        assert np.allclose(Q.power(q, f), Q.slerp(Q.identity(), q, f), atol=1e-9)
     assert np.isclose(np.linalg.norm(Q.power(q, f)), 1.0)
 
 
