@@ -650,6 +650,23 @@ def _fold(compute: Callable[[], Any]) -> tuple[_Fn, Any]:
     return _constant_fn(value), value
 
 
+def names(expr: Expr) -> frozenset[str]:
+    """Every name `expr` reads (parameters, `time_in_state`, `phase`)."""
+    found: set[str] = set()
+    stack = [expr]
+    while stack:
+        node = stack.pop()
+        if isinstance(node, Name):
+            found.add(node.name)
+        elif isinstance(node, Unary):
+            stack.append(node.operand)
+        elif isinstance(node, Binary):
+            stack += (node.left, node.right)
+        elif isinstance(node, Call):
+            stack += node.args
+    return frozenset(found)
+
+
 def unparse(expr: Expr) -> str:
     """Text for `expr`, fully parenthesised (for messages, traces and tests)."""
     if isinstance(expr, Const):
@@ -668,6 +685,6 @@ def unparse(expr: Expr) -> str:
 
 __all__ = [
     "Const", "Name", "Unary", "Binary", "Call", "Expr", "ExprError", "Evaluator", "FUNCTIONS",
-    "MACHINE_NAMES", "KEYWORDS", "parse", "check", "check_value", "locate", "compile_expr",
+    "MACHINE_NAMES", "KEYWORDS", "parse", "check", "names", "check_value", "locate", "compile_expr",
     "unparse",
 ]
