@@ -23,8 +23,9 @@ the `.skel` rest pose is not the bind pose). All rotations in the shared files a
 identity, so the axes-as-columns reading rests on the Matrix34 layout.
 
 Joint indices in `skinweights` are joint indices of the skeleton in file order and must
-be < the number of bindings; the per-vertex weights are kept as in the file (they sum to
-1 within 1e-6 in the course files). `Skin.joints`/`weights` are (V, K) with K the largest
+be < the number of bindings. Each vertex's weights are normalised to sum to 1 (the course
+files round them to 5–6 decimals, so their sums are off by up to 1e-6); with every world
+matrix equal to its bind matrix, skinning then gives back the file's positions. `Skin.joints`/`weights` are (V, K) with K the largest
 influence count, padded with joint 0 and weight 0.
 """
 from __future__ import annotations
@@ -134,6 +135,7 @@ def _read_weights(reader: TokenReader, count: int) -> tuple[np.ndarray, np.ndarr
         for i, (j, w) in enumerate(pairs):
             joints[r, i] = j
             weights[r, i] = w
+    weights /= weights.sum(axis=1, keepdims=True)
     return joints, weights
 
 

@@ -139,7 +139,8 @@ class TokenReader:
                              code=f"{self.prefix}-number", index=index)
         if token in "{}":
             raise self.error(f"expected {what}, found '{token}'", code=f"{self.prefix}-syntax", index=index)
-        raise self.error(f"expected {what} (a number), found '{token}'", code=f"{self.prefix}-number", index=index)
+        kind = "" if "number" in what else " (a number)"
+        raise self.error(f"expected {what}{kind}, found '{token}'", code=f"{self.prefix}-number", index=index)
 
     def numbers(self, count: int, what: str) -> list[float]:
         return [self.number(what) for _ in range(count)]
