@@ -53,8 +53,8 @@ SEMANTIC_CODES: dict[str, CodeInfo] = {c.code: c for c in (
        "main: {type: state_machine, machine: jmup}", "fix the name or add the machine"),
     _c("unknown-state", ERROR, "`initial` or a transition's `from`/`to` names no state of its machine",
        "- {from: stand, on: JUMP_PRESS, to: crouhc}", "name a state of the same machine"),
-    _c("unknown-parameter", ERROR, "an expression or a `set:` action names no parameter",
-       "t: \"clamp(sped / 2, 0, 1)\"", "declare the parameter under `parameters:` or fix the name"),
+    _c("unknown-parameter", ERROR, "a `set:` action names no parameter (expressions report `unknown-name`)",
+       "on_enter: {set: {landng: true}}", "declare the parameter under `parameters:` or fix the name"),
     _c("unknown-event", ERROR,
        "`on:` or `send:` names an event that is not declared, built in (END, NEAR_GROUND, "
        "HIT_WALL) or a clip marker/event name",
@@ -63,6 +63,8 @@ SEMANTIC_CODES: dict[str, CodeInfo] = {c.code: c for c in (
        "parts: [{input: aim, mask: upper_bdy}]", "use a mask of the rig, or a list of globs"),
     _c("unknown-channel", ERROR, "a `pose` node's `values:` names a channel the rig lacks",
        "values: {hips.rq: 0.3}", "use a channel name of the rig (JOINT.tx|ty|tz|rx|ry|rz|sx|sy|sz)"),
+    _c("unknown-joint", ERROR, "an inline rig names a joint it does not have (a parent, a float's joint)",
+       "rig: {joints: {hips: {}, spine: {parent: hisp}}}", "declare the joint, parents before children"),
     # -- dataflow -------------------------------------------------------------------------
     _c("dataflow-cycle", ERROR, "nodes feed each other in a loop (the message names the loop)",
        "a: {type: mirror, input: b}\nb: {type: mirror, input: a}",
@@ -73,9 +75,6 @@ SEMANTIC_CODES: dict[str, CodeInfo] = {c.code: c for c in (
     _c("recursive-include", ERROR, "a subgraph or machine includes itself, directly or through nesting",
        "graphs: {loco: {nodes: {inner: {type: graph, graph: loco}}, output: inner}}",
        "a subgraph or machine may not use itself"),
-    _c("input-count", ERROR, "bilinear needs exactly 4 inputs, trilinear exactly 8",
-       "b: {type: bilinear, inputs: [p00, p10, p01], s: 0.5, t: 0.5}",
-       "list the corners in the documented order"),
     _c("blendspace-arity", ERROR,
        "a blendspace sample's `at` has a different number of coordinates than the space "
        "has axes (x; x, y; x, y, z)",
@@ -110,12 +109,6 @@ SEMANTIC_CODES: dict[str, CodeInfo] = {c.code: c for c in (
        "speed: {type: float, min: 6.0, max: 0.0}", "swap min and max"),
     _c("set-out-of-range", ERROR, "an `on_enter`/`on_exit` `set:` gives a parameter a constant outside its range",
        "on_enter: {set: {speed: 10}}   # max 6", "set a value inside the parameter's range"),
-    # -- expressions ----------------------------------------------------------------------
-    _c("expr-syntax", ERROR, "an expression string does not parse",
-       "t: \"clamp((speed - 1.4 / 2.0, 0, 1)\"", "fix the expression (see docs/expressions.md)"),
-    _c("expr-type", ERROR, "an expression has the wrong type (a number where a condition is "
-       "needed, or the reverse) or a function gets the wrong number of arguments",
-       "- {from: walk, when: \"speed\", to: stand}", "compare numbers to get a condition: `speed < 0.1`"),
     # -- assets ---------------------------------------------------------------------------
     _c("file-missing", ERROR, "a rig or clip file does not exist",
        "stand: {source: clips/stnad.anim}", "fix the path (relative to the graph file)"),
@@ -125,6 +118,12 @@ SEMANTIC_CODES: dict[str, CodeInfo] = {c.code: c for c in (
        "a file reference leaves the allowed asset roots (the graph file's folder and below, "
        "plus --root folders); it is not read",
        "rig: ../../etc/hero.skel", "move the file under the graph's folder or pass --root DIR"),
+    _c("no-rig", ERROR, "the document names no rig and no clip file (BVH, glTF) can give one",
+       "clips: {stand: {source: clips/stand.anim}}   # and no rig: key",
+       "add `rig: rigs/hero.skel` (or .bvh, .gltf, or an inline rig mapping)"),
+    _c("clip-range", ERROR, "a clip's `range: [a, b]` is empty or reaches outside the clip",
+       "walk: {source: clips/walk.anim, range: [0.5, 9.0]}   # the clip ends at 1.0",
+       "cut inside the clip's own range (graphrt inspect FILE shows it)"),
     _c("clip-unknown-channel", ERROR, "a clip animates channels the rig lacks",
        "walk: {source: clips/other_rig_walk.bvh}", "use a clip made for this rig"),
     _c("clip-missing-channel", WARNING, "a clip has no track for some channels of the rig (they keep the rest pose)",
@@ -144,24 +143,13 @@ def document_codes() -> dict[str, CodeInfo]:
 
 
 def _as_code_infos(module) -> Iterable[CodeInfo]:
-    """Read the document codes whatever shape the module gives them (a mapping or a list
-    of records with code/severity/summary fields)."""
-    source = None
-    for attr in ("CODES", "DOCUMENT_CODES", "all_codes"):
-        source = getattr(module, attr, None)
-        if source is not None:
-            break
-    if callable(source):
-        source = source()
-    if source is None:
-        return
-    items = source.values() if isinstance(source, dict) else source
-    for item in items:
+    """The reader's `CODES` mapping (code -> record with severity, summary, example)."""
+    source = getattr(module, "CODES", None) or {}
+    for code, item in source.items():
         get = item.get if isinstance(item, dict) else (lambda k, d=None, _i=item: getattr(_i, k, d))
         severity = get("severity", "error")
         severity = Severity(getattr(severity, "value", severity))
-        yield CodeInfo(code=get("code"), severity=severity,
-                       summary=get("summary", None) or get("description", "") or "",
+        yield CodeInfo(code=code, severity=severity, summary=get("summary", "") or "",
                        example=get("example", "") or "", fix=get("fix", "") or "",
                        origin="document")
 
