@@ -78,12 +78,25 @@ def side_swaps(name: str) -> list[str]:
     return out
 
 
+# A trailing node number that exporters append per node (Fox: b_LeftLeg01_015 / b_RightLeg01_019).
+_SERIAL = re.compile(r"_\d+$")
+
+
 def partner_name(name: str, names: Iterable[str]) -> str | None:
-    """The mirror partner of `name` among `names` by the naming rules, or None."""
+    """The mirror partner of `name` among `names` by the naming rules, or None.
+
+    When no swapped name exists as such, a trailing ``_<number>`` is ignored on both
+    sides, provided exactly one name fits (``b_LeftLeg01_015`` ↔ ``b_RightLeg01_019``).
+    """
     pool = names if isinstance(names, (set, frozenset, dict)) else set(names)
     for candidate in side_swaps(name):
         if candidate in pool:
             return candidate
+    if _SERIAL.search(name):
+        for candidate in side_swaps(_SERIAL.sub("", name)):
+            fits = [n for n in pool if _SERIAL.sub("", n) == candidate and n != name]
+            if len(fits) == 1:
+                return fits[0]
     return None
 
 

@@ -7,7 +7,8 @@ and one bind matrix per skinned joint (the joint's world matrix when the mesh wa
 Linear blend skinning, for world matrices ``W (B, J, 4, 4)`` from
 `Rig.forward_kinematics`: `skin_vertices` gives ``v' = Σ_k w_k · W_j · B_j⁻¹ · v`` and
 `skin_normals` the matching unit normals; `skinning_matrices` is ``W · B⁻¹``. The work is
-one gather per influence slot k (a handful), never a loop over vertices or instances.
+one dense (V×J weights) matrix product that blends every joint's matrix per vertex for
+all instances at once, then a few multiply-adds; no loop over vertices or instances.
 """
 from __future__ import annotations
 
@@ -37,6 +38,21 @@ class Skin:
             object.__setattr__(self, "_inverse_bind", cache)
         return cache
 
+    @property
+    def dense_weights(self) -> np.ndarray:
+        """(V, J) weight of every joint for every vertex (zeros where it has no influence;
+        repeated joint entries add up). Cached."""
+        cache = self.__dict__.get("_dense_weights")
+        if cache is None:
+            joints = np.asarray(self.joints, dtype=np.intp)
+            weights = np.asarray(self.weights, dtype=np.float64)
+            cache = np.zeros((joints.shape[0], len(self.bind_matrices)))
+            rows = np.broadcast_to(np.arange(joints.shape[0])[:, None], joints.shape)
+            np.add.at(cache, (rows, joints), weights)
+            cache.flags.writeable = False
+            object.__setattr__(self, "_dense_weights", cache)
+        return cache
+
 
 def skinning_matrices(world: np.ndarray, skin: Skin) -> np.ndarray:
     """(B, J, 4, 4) ``W_j · B_j⁻¹``: what each joint does to the mesh since bind time."""
@@ -49,16 +65,26 @@ def skinning_matrices(world: np.ndarray, skin: Skin) -> np.ndarray:
     return np.matmul(world, inv)
 
 
-def _blended(world: np.ndarray, skin: Skin) -> np.ndarray:
-    """(B, V, 3, 4) per-vertex blend Σ_k w_k · (W·B⁻¹)_{j_k} of the upper 3x4 rows."""
-    m = skinning_matrices(world, skin)[:, :, :3, :]             # (B, J, 3, 4)
-    weights = np.asarray(skin.weights, dtype=world.dtype)      # (V, K)
-    joints = np.asarray(skin.joints, dtype=np.intp)            # (V, K)
-    blended = np.zeros((m.shape[0], joints.shape[0], 3, 4), dtype=world.dtype)
-    # K is small (a few influences): one gather-multiply-add per influence slot.
-    for k in range(joints.shape[1]):
-        blended += weights[None, :, k, None, None] * m[:, joints[:, k]]
-    return blended
+def _blend_per_vertex(per_joint: np.ndarray, skin: Skin) -> np.ndarray:
+    """(V, B, ...) ``Σ_j weight[v, j] · per_joint[:, j]`` for per-joint arrays (B, J, ...).
+
+    One dense matrix product (V×J weights times the joints' flattened entries): BLAS
+    does the gather-and-sum for every instance at once.
+    """
+    b, j = per_joint.shape[:2]
+    tail = per_joint.shape[2:]
+    flat = np.moveaxis(per_joint, 1, 0).reshape(j, -1)           # (J, B·entries)
+    dense = skin.dense_weights.astype(per_joint.dtype, copy=False)
+    return (dense @ flat).reshape((dense.shape[0], b) + tail)
+
+
+def _apply(blended: np.ndarray, points: np.ndarray, translate: bool) -> np.ndarray:
+    """(B, V, 3) from per-vertex blended matrices (V, B, 3, 3|4) and points (V, 3)."""
+    p = points[:, None, None, :]                                  # (V, 1, 1, 3)
+    out = blended[..., 0] * p[..., 0] + blended[..., 1] * p[..., 1] + blended[..., 2] * p[..., 2]
+    if translate:
+        out += blended[..., 3]
+    return np.ascontiguousarray(np.swapaxes(out, 0, 1))
 
 
 def skin_vertices(world: np.ndarray, skin: Skin) -> np.ndarray:
@@ -69,9 +95,9 @@ def skin_vertices(world: np.ndarray, skin: Skin) -> np.ndarray:
     the result is the skin's rest positions.
     """
     world = np.asarray(world)
-    a = _blended(world, skin)
-    v = np.asarray(skin.positions, dtype=world.dtype)
-    return np.einsum("bvij,vj->bvi", a[..., :3], v) + a[..., 3]
+    m = skinning_matrices(world, skin)[:, :, :3, :]               # (B, J, 3, 4)
+    blended = _blend_per_vertex(m, skin)                          # (V, B, 3, 4)
+    return _apply(blended, np.asarray(skin.positions, dtype=world.dtype), translate=True)
 
 
 def skin_normals(world: np.ndarray, skin: Skin) -> np.ndarray:
@@ -83,12 +109,8 @@ def skin_normals(world: np.ndarray, skin: Skin) -> np.ndarray:
     """
     world = np.asarray(world)
     m = skinning_matrices(world, skin)[:, :, :3, :3]
-    normal_m = np.swapaxes(np.linalg.inv(m), -1, -2)            # (B, J, 3, 3)
-    weights = np.asarray(skin.weights, dtype=world.dtype)
-    joints = np.asarray(skin.joints, dtype=np.intp)
-    blended = np.zeros((m.shape[0], joints.shape[0], 3, 3), dtype=world.dtype)
-    for k in range(joints.shape[1]):
-        blended += weights[None, :, k, None, None] * normal_m[:, joints[:, k]]
-    n = np.einsum("bvij,vj->bvi", blended, np.asarray(skin.normals, dtype=world.dtype))
-    length = np.linalg.norm(n, axis=-1, keepdims=True)
+    normal_m = np.swapaxes(np.linalg.inv(m), -1, -2)              # (B, J, 3, 3)
+    blended = _blend_per_vertex(normal_m, skin)
+    n = _apply(blended, np.asarray(skin.normals, dtype=world.dtype), translate=False)
+    length = np.sqrt(np.sum(n * n, axis=-1, keepdims=True))
     return n / np.where(length > 0.0, length, 1.0)
