@@ -3,7 +3,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from conftest import shared_file
 
+import graphrt
 from graphrt import quat as Q
 from graphrt.mirror import (MirrorTable, channel_sign, mirror_pose, mirror_table, partner_name, reflect,
                             side_swaps, with_mirror_tables)
@@ -257,3 +259,42 @@ def test_model_space_translation_only_on_root():
     world = rig.forward_kinematics(pose)
     mirrored = rig.forward_kinematics(rig.mirror(pose))
     assert np.allclose(mirrored[..., :3, 3], world[:, partner][..., :3, 3] @ M.T, atol=1e-9)
+
+
+# -- real rigs (loaders by the formats helpers) -------------------------------------------
+
+def _relative_positions(world: np.ndarray) -> np.ndarray:
+    return world[..., :3, 3] - world[:, :1, :3, 3]
+
+
+def test_wasp_walk_mirror_reflects_world_exactly():
+    rig = graphrt.load_rig(shared_file("anim/wasp2.skel"))
+    clip = graphrt.load_clip(shared_file("anim/wasp2_walk.anim"), rig=rig).bind(rig)
+    assert rig.mirror_mode is MirrorMode.SYMMETRIC_FRAMES
+    partner = list(rig.joint_mirror)
+    assert rig.joint_names[partner[rig.joint_index("hip_01_l")]] == "hip_01_r"
+    pose = clip.evaluate(np.linspace(clip.start, clip.end, 9))
+    world = rig.forward_kinematics(pose)
+    mirrored = rig.forward_kinematics(rig.mirror(pose))
+    assert np.allclose(mirrored[..., :3, 3], world[:, partner][..., :3, 3] @ M.T, atol=1e-12)
+    assert np.array_equal(mirror_pose(rig, mirror_pose(rig, pose)).floats, pose.floats)
+
+
+def test_fox_model_space_mirror_reflects_world():
+    path = shared_file("gltf/Fox.glb")
+    rig = graphrt.load_rig(path)
+    assert rig.mirror_mode is MirrorMode.MODEL_SPACE
+    partner = list(rig.joint_mirror)
+    names = rig.joint_names
+    assert names[partner[names.index("b_LeftLeg01_015")]] == "b_RightLeg01_019"
+    assert not mirror_table(rig).is_signed_permutation       # the Fox's joint frames are not symmetric
+    clip = graphrt.load_clip(path, rig=rig).bind(rig)
+    pose = clip.evaluate(np.linspace(clip.start, clip.end, 9))
+    world = rig.forward_kinematics(pose)
+    mirrored = rig.forward_kinematics(rig.mirror(pose))
+    size = np.abs(_relative_positions(world)).max()
+    err = np.abs(_relative_positions(mirrored) - _relative_positions(world)[:, partner] @ M.T).max()
+    assert err < 1e-9 * size
+    twice = mirror_pose(rig, mirror_pose(rig, pose))
+    assert np.allclose(twice.floats, pose.floats, atol=1e-9 * size)
+    assert np.allclose(Q.canonical(twice.quats), Q.canonical(pose.quats), atol=1e-12)
