@@ -400,6 +400,11 @@ def _diagnose(item: _Located, data: Any, marks: Marks, file: str | None) -> Diag
         mark = marks.locate(path[:-1])
         return Diagnostic("missing-key", f"missing key {key!r} in {_subject(path[:-1], item.model)}",
                           file=file, line=mark.line, column=mark.column, path=path[:-1])
+    if kind in ("union_tag_not_found", "union_tag_invalid") and not isinstance(err.get("input"), dict):
+        mark = marks.locate(path)
+        return Diagnostic("wrong-type", f"{_last_key(path)}expected a mapping (a node: "
+                                        f"{{type: …}}), got {_describe(err.get('input'))}",
+                          file=file, line=mark.line, column=mark.column, path=path)
     if kind == "union_tag_not_found":
         mark = marks.locate(path)
         return Diagnostic("missing-key", f"missing key 'type' in {_subject(path, None, 'node')}",
