@@ -361,7 +361,7 @@ def parse_yaml(text: str, limits: Limits = DEFAULT_LIMITS) -> Parsed:
     except _Abort as stop:
         return Parsed(None, builder.marks(), builder.problems + [stop.problem])
     except yaml.MarkedYAMLError as exc:
-        return Parsed(None, builder.marks(), builder.problems + [_syntax_problem(exc)])
+        return Parsed(None, builder.marks(), builder.problems + [_syntax_problem(exc, text)])
     except yaml.reader.ReaderError as exc:
         line, col = _line_col(text, exc.position)
         return Parsed(None, builder.marks(), builder.problems + [Problem(
@@ -598,7 +598,7 @@ def _too_many(b: _Builder, line: int, col: int) -> None:
                          line, col))
 
 
-def _syntax_problem(exc: yaml.MarkedYAMLError) -> Problem:
+def _syntax_problem(exc: yaml.MarkedYAMLError, text: str) -> Problem:
     mark = exc.problem_mark or exc.context_mark
     line, col = (mark.line + 1, mark.column + 1) if mark is not None else (0, 0)
     message = exc.problem or exc.context or "malformed YAML"
@@ -606,7 +606,8 @@ def _syntax_problem(exc: yaml.MarkedYAMLError) -> Problem:
     if exc.context and exc.problem:
         ctx = exc.context_mark
         hint = exc.context + (f" started at line {ctx.line + 1}" if ctx is not None else "")
-    if "\t" in message or "tab" in message.lower():
+    index = getattr(mark, "index", None) if mark is not None else None
+    if "tab" in message.lower() or (index is not None and text[index:index + 1] == "\t"):
         hint = "YAML indents with spaces, never tabs"
     return Problem("yaml-syntax", message, line, col, hint=hint)
 
