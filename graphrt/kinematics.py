@@ -54,7 +54,7 @@ class KinematicLayout:
     euler_groups: tuple[EulerGroup, ...]
     levels: tuple[tuple[np.ndarray, np.ndarray], ...]   # (joints, their parents) per depth >= 1
     roots: np.ndarray
-    has_scale_floats: bool
+    has_scale: bool               # scale floats, or a rest scale other than 1
 
     @classmethod
     def build(cls, rig: "Rig") -> "KinematicLayout":
@@ -94,7 +94,7 @@ class KinematicLayout:
             euler_groups=euler_groups,
             levels=levels,
             roots=np.flatnonzero(depth == 0),
-            has_scale_floats=bool(np.any(scale_idx >= 0)),
+            has_scale=bool(np.any(scale_idx >= 0) or np.any(np.array([j.rest_scale for j in joints]) != 1.0)),
         )
 
     # -- per frame ------------------------------------------------------------------------
@@ -112,13 +112,13 @@ class KinematicLayout:
     def local_matrices(self, pose: Pose) -> np.ndarray:
         """(B, J, 4, 4) local matrices T·R·S."""
         dtype = pose.floats.dtype
-        local = np.zeros((pose.batch, self.num_joints, 4, 4), dtype=dtype)
-        rot = Q.to_matrix(self.local_rotations(pose))
-        if self.has_scale_floats or np.any(self.rest_scales != 1.0):
+        local = np.empty((pose.batch, self.num_joints, 4, 4), dtype=dtype)
+        Q.to_matrix(self.local_rotations(pose), out=local[..., :3, :3])
+        if self.has_scale:
             scale = _gather(pose.floats, self.scale_idx, self.rest_scales.astype(dtype))
-            rot = rot * scale[:, :, None, :]          # R · S scales the columns
-        local[..., :3, :3] = rot
+            local[..., :3, :3] *= scale[:, :, None, :]          # R · S scales the columns
         local[..., :3, 3] = _gather(pose.floats, self.translation_idx, self.offsets.astype(dtype))
+        local[..., 3, :3] = 0.0
         local[..., 3, 3] = 1.0
         return local
 

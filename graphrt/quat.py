@@ -276,14 +276,18 @@ def to_rotation_vector(q) -> np.ndarray:
     return 2.0 * log(canonical(q))
 
 
-def to_matrix(q) -> np.ndarray:
-    """Rotation matrices ``(..., 3, 3)`` of unit quaternions (``R @ v == rotate(q, v)``)."""
+def to_matrix(q, out: np.ndarray | None = None) -> np.ndarray:
+    """Rotation matrices ``(..., 3, 3)`` of unit quaternions (``R @ v == rotate(q, v)``).
+
+    `out` may be a view to write into, e.g. the rotation block ``M[..., :3, :3]`` of 4x4
+    matrices (saves a copy in forward kinematics).
+    """
     q = _asquat(q)
     w, x, y, z = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
     xx, yy, zz = x * x, y * y, z * z
     xy, xz, yz = x * y, x * z, y * z
     wx, wy, wz = w * x, w * y, w * z
-    m = np.empty(q.shape[:-1] + (3, 3), dtype=q.dtype)
+    m = np.empty(q.shape[:-1] + (3, 3), dtype=q.dtype) if out is None else out
     m[..., 0, 0] = 1.0 - 2.0 * (yy + zz)
     m[..., 0, 1] = 2.0 * (xy - wz)
     m[..., 0, 2] = 2.0 * (xz + wy)
@@ -322,13 +326,14 @@ def from_matrix(m) -> np.ndarray:
     return canonical(normalize(q))
 
 
-def _elementary(axis: str, angle: np.ndarray) -> np.ndarray:
-    """Quaternion of a rotation by `angle` about the coordinate axis 'x', 'y' or 'z'."""
-    half = 0.5 * angle
-    q = np.zeros(angle.shape + (4,), dtype=angle.dtype)
-    q[..., 0] = np.cos(half)
-    q[..., 1 + _AXIS[axis]] = np.sin(half)
-    return q
+def _times_axis(w, x, y, z, axis: str, c, s):
+    """Components of ``(w, x, y, z) ⊗ (c, s·e_axis)``: a product with an elementary rotation,
+    written out (8 products instead of 16)."""
+    if axis == "x":
+        return w * c - x * s, x * c + w * s, y * c + z * s, z * c - y * s
+    if axis == "y":
+        return w * c - y * s, x * c - z * s, y * c + w * s, z * c + x * s
+    return w * c - z * s, x * c + y * s, y * c - x * s, z * c + w * s
 
 
 def _check_order(order: str, angles_len: int | None = None) -> str:
@@ -348,10 +353,21 @@ def from_euler(angles, order: str = "zyx") -> np.ndarray:
     """
     angles = _asquat(angles)
     order = _check_order(order, angles.shape[-1])
-    q = _elementary(order[0], angles[..., 0])
+    half = 0.5 * angles
+    c = np.cos(half)
+    s = np.sin(half)
+    zero = np.zeros(angles.shape[:-1], dtype=angles.dtype)
+    comps = [c[..., 0], zero, zero, zero]
+    comps[1 + _AXIS[order[0]]] = s[..., 0]
+    w, x, y, z = comps
     for k in range(1, len(order)):
-        q = multiply(q, _elementary(order[k], angles[..., k]))
-    return q
+        w, x, y, z = _times_axis(w, x, y, z, order[k], c[..., k], s[..., k])
+    out = np.empty(angles.shape[:-1] + (4,), dtype=angles.dtype)
+    out[..., 0] = w
+    out[..., 1] = x
+    out[..., 2] = y
+    out[..., 3] = z
+    return out
 
 
 def to_euler(q, order: str = "zyx") -> np.ndarray:
