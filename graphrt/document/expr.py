@@ -597,7 +597,15 @@ def _compile(expr: Expr, names: set[str], risky: list[bool]) -> tuple[_Fn, Any]:
     if isinstance(expr, Name):
         names.add(expr.name)
         key = expr.name
-        return (lambda env: env[key]), _DYNAMIC
+
+        def load(env: Env) -> Any:
+            # Arithmetic is float64 throughout: int parameters are read as floats.
+            value = env[key]
+            dtype = getattr(value, "dtype", None)
+            if dtype is not None:
+                return value.astype(np.float64) if dtype.kind in "iu" else value
+            return float(value) if type(value) is int else value
+        return load, _DYNAMIC
     if isinstance(expr, Unary):
         op = _UNARY[expr.op]
         inner, const = _compile(expr.operand, names, risky)
