@@ -34,6 +34,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Sequence
 
+import threading
+
 import numpy as np
 
 from .clip import FloatTrack, Interpolation, QuatTrack
@@ -44,8 +46,9 @@ __all__ = ["FloatPack", "QuatPack", "Segments", "find_segments"]
 # "uniform": an arithmetic guess is then off by at most one segment, which one
 # comparison on each side corrects.
 _UNIFORM_TOLERANCE = 0.25
-# Below this angle (radians) between two keys slerp falls back to a normalised lerp.
-_SLERP_EPS = 1e-6
+# Smallest angle used in slerp weights: sin(u·θ)/sin(θ) is accurate down to tiny θ and
+# tends to u; only θ = 0 exactly (equal keys) would divide 0 by 0.
+_MIN_ANGLE = 1e-12
 
 
 # ---------------------------------------------------------------------------------------
@@ -146,29 +149,81 @@ def _tangents(track: FloatTrack | QuatTrack, k: int, shape: tuple[int, ...]) -> 
 
 
 # ---------------------------------------------------------------------------------------
+# Scratch memory
+# ---------------------------------------------------------------------------------------
+class _Workspace(threading.local):
+    """Per-thread scratch arrays reused across calls, keyed by role, shape and dtype.
+
+    Sampling thousands of instances makes (T, g) and (T, c, g, 4) temporaries of
+    hundreds of kilobytes; allocating them fresh every frame costs more than the
+    arithmetic (page faults), so each pack keeps its own per thread.
+    """
+
+    def get(self, role: str, shape: tuple[int, ...], dtype: np.dtype) -> np.ndarray:
+        store = self.__dict__.setdefault("arrays", {})
+        array = store.get(role)
+        if array is None or array.shape != shape or array.dtype != dtype:
+            array = np.empty(shape, dtype=dtype)
+            store[role] = array
+        return array
+
+
+def _place(out: np.ndarray, columns: np.ndarray | slice, block: np.ndarray) -> None:
+    if block is not out:
+        out[:, columns] = block
+
+
+def _columns(columns: list[int], n: int) -> tuple[np.ndarray | slice, bool]:
+    """Output columns as a slice when contiguous; and whether they are all columns in order."""
+    if columns == list(range(columns[0], columns[0] + len(columns))):
+        return slice(columns[0], columns[0] + len(columns)), len(columns) == n
+    return np.asarray(columns, dtype=np.intp), False
+
+
+# ---------------------------------------------------------------------------------------
 # Floats
 # ---------------------------------------------------------------------------------------
 @dataclass(frozen=True, eq=False)
 class _FloatGroup:
+    """Tracks sharing key times and interpolation, as per-segment coefficient tables.
+
+    - constant (one key): `keys` (1, g);
+    - STEP: `keys` (K, g);
+    - LINEAR: `table` (K-1, 2, g) = [v_k, v_{k+1} − v_k], value = c0 + u·c1;
+    - CUBICSPLINE: `table` (K-1, 4, g) = [v_k, Δt·b_k, v_{k+1}, Δt·a_{k+1}], value = Σ h_c·c_c.
+    """
+
     interpolation: Interpolation
     segments: Segments
-    columns: np.ndarray          # (g,) output columns
-    values: np.ndarray           # (K, g)
-    deltas: np.ndarray | None    # (K-1, g) v[k+1] - v[k]  (LINEAR)
-    out_tangents: np.ndarray | None   # (K-1, g) Δt·b_k      (CUBICSPLINE)
-    in_tangents: np.ndarray | None    # (K-1, g) Δt·a_{k+1}  (CUBICSPLINE)
+    columns: np.ndarray | slice
+    whole: bool                  # the group is every column of the pack, in order
+    keys: np.ndarray             # (K, g)
+    table: np.ndarray | None
 
-    def sample(self, t: np.ndarray) -> np.ndarray:
-        v = self.values
-        if v.shape[0] == 1:
-            return np.broadcast_to(v[0], (t.shape[0], v.shape[1]))
-        if self.interpolation is Interpolation.STEP:
-            return v[self.segments.key_index(t)]
-        i, u = self.segments.locate(t)
-        if self.interpolation is Interpolation.LINEAR:
-            return v[i] + u[:, None] * self.deltas[i]
-        h00, h10, h01, h11 = (h[:, None] for h in _hermite_basis(u))
-        return h00 * v[i] + h10 * self.out_tangents[i] + h01 * v[i + 1] + h11 * self.in_tangents[i]
+    @property
+    def width(self) -> int:
+        return self.keys.shape[1]
+
+    def sample_into(self, t: np.ndarray, block: np.ndarray, ws: _Workspace) -> None:
+        if self.keys.shape[0] == 1:
+            block[...] = self.keys[0]
+        elif self.interpolation is Interpolation.STEP:
+            np.take(self.keys, self.segments.key_index(t), axis=0, out=block, mode="clip")
+        else:
+            i, u = self.segments.locate(t)
+            u = u.astype(block.dtype, copy=False)[:, None]
+            coeffs = np.take(self.table, i, axis=0, mode="clip",
+                             out=ws.get("coeffs", (t.shape[0],) + self.table.shape[1:], block.dtype))
+            if self.interpolation is Interpolation.LINEAR:
+                np.multiply(coeffs[:, 1], u, out=block)
+                block += coeffs[:, 0]
+            else:
+                for c, h in enumerate(_hermite_basis(u)):
+                    if c == 0:
+                        np.multiply(coeffs[:, 0], h, out=block)
+                    else:
+                        coeffs[:, c] *= h
+                        block += coeffs[:, c]
 
 
 @dataclass(frozen=True, eq=False)
@@ -178,6 +233,7 @@ class FloatPack:
     names: tuple[str, ...]
     groups: tuple[_FloatGroup, ...]
     dtype: np.dtype
+    workspace: _Workspace
 
     @property
     def num_tracks(self) -> int:
@@ -185,29 +241,35 @@ class FloatPack:
 
     @classmethod
     def build(cls, tracks: Sequence[FloatTrack], dtype=np.float64) -> "FloatPack":
+        dtype = np.dtype(dtype)
         groups = []
         for interp, times, columns in _group(tracks):
             k = times.shape[0]
-            values = np.stack([np.asarray(tracks[c].values, dtype=np.float64).reshape(k) for c in columns], axis=1)
-            deltas = out_t = in_t = None
-            if interp is Interpolation.LINEAR:
-                deltas = np.diff(values, axis=0)
-            elif interp is Interpolation.CUBICSPLINE:
+            keys = np.stack([np.asarray(tracks[c].values, dtype=np.float64).reshape(k) for c in columns], axis=1)
+            table = None
+            if k > 1 and interp is Interpolation.LINEAR:
+                table = np.stack([keys[:-1], np.diff(keys, axis=0)], axis=1)
+            elif k > 1 and interp is Interpolation.CUBICSPLINE:
                 pairs = [_tangents(tracks[c], k, ()) for c in columns]
                 a = np.stack([p[0] for p in pairs], axis=1)
                 b = np.stack([p[1] for p in pairs], axis=1)
                 dt = np.diff(times)[:, None]
-                out_t, in_t = dt * b[:-1], dt * a[1:]
-            groups.append(_FloatGroup(interp, Segments.build(times), np.asarray(columns, dtype=np.intp),
-                                      values, deltas, out_t, in_t))
-        return cls(tuple(t.name for t in tracks), tuple(groups), np.dtype(dtype))
+                table = np.stack([keys[:-1], dt * b[:-1], keys[1:], dt * a[1:]], axis=1)
+            cols, whole = _columns(columns, len(tracks))
+            groups.append(_FloatGroup(interp, Segments.build(times), cols, whole, keys.astype(dtype),
+                                      None if table is None else np.ascontiguousarray(table, dtype=dtype)))
+        return cls(tuple(t.name for t in tracks), tuple(groups), dtype, _Workspace())
 
-    def sample(self, times: np.ndarray) -> np.ndarray:
-        """Values at `times` (T,): an array (T, n) in track order."""
+    def sample(self, times: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+        """Values at `times` (T,): an array (T, n) in track order (written into `out` if given)."""
         t = np.asarray(times, dtype=np.float64).reshape(-1)
-        out = np.empty((t.shape[0], len(self.names)), dtype=self.dtype)
+        if out is None:
+            out = np.empty((t.shape[0], len(self.names)), dtype=self.dtype)
         for group in self.groups:
-            out[:, group.columns] = group.sample(t)
+            block = out if group.whole and out.flags.c_contiguous else \
+                self.workspace.get("block", (t.shape[0], group.width), out.dtype)
+            group.sample_into(t, block, self.workspace)
+            _place(out, group.columns, block)
         return out
 
 
@@ -221,40 +283,66 @@ def _normalize(q: np.ndarray) -> np.ndarray:
 
 @dataclass(frozen=True, eq=False)
 class _QuatGroup:
+    """Quaternion tracks sharing key times and interpolation.
+
+    - constant / STEP: `keys` (K, g, 4), unit;
+    - LINEAR: `tables` = (q_k, ±q_{k+1}), each (K-1, g, 4) (the end key in the start
+      key's hemisphere: the short way), `angles` (K-1, g) the 4D angle between them and
+      `inv_sin` (K-1, g) = 1/sin(angle);
+    - CUBICSPLINE: `tables` = (v_k, Δt·b_k, v_{k+1}, Δt·a_{k+1}); results are normalised.
+
+    Coefficients are separate contiguous arrays: numpy is several times slower on the
+    strided halves of one interleaved table.
+    """
+
     interpolation: Interpolation
     segments: Segments
-    columns: np.ndarray          # (g,)
-    values: np.ndarray           # (K, g, 4), unit
-    # LINEAR: per segment, the end key flipped to the start key's hemisphere, the angle
-    # between them and 1/sin(angle) (0 where the keys are nearly equal: lerp instead).
-    ends: np.ndarray | None      # (K-1, g, 4)
-    angles: np.ndarray | None    # (K-1, g)
-    inv_sin: np.ndarray | None   # (K-1, g)
-    out_tangents: np.ndarray | None   # (K-1, g, 4) Δt·b_k
-    in_tangents: np.ndarray | None    # (K-1, g, 4) Δt·a_{k+1}
+    columns: np.ndarray | slice
+    whole: bool
+    keys: np.ndarray
+    tables: tuple[np.ndarray, ...]
+    angles: np.ndarray | None
+    inv_sin: np.ndarray | None
 
-    def sample(self, t: np.ndarray) -> np.ndarray:
-        v = self.values
-        if v.shape[0] == 1:
-            return np.broadcast_to(v[0], (t.shape[0],) + v.shape[1:])
+    @property
+    def width(self) -> int:
+        return self.keys.shape[1]
+
+    def sample_into(self, t: np.ndarray, block: np.ndarray, ws: _Workspace) -> None:
+        if self.keys.shape[0] == 1:
+            block[...] = self.keys[0]
+            return
         if self.interpolation is Interpolation.STEP:
-            return v[self.segments.key_index(t)]
+            np.take(self.keys, self.segments.key_index(t), axis=0, out=block, mode="clip")
+            return
+        n, g = t.shape[0], self.width
         i, u = self.segments.locate(t)
+        u = u.astype(block.dtype, copy=False)[:, None]
         if self.interpolation is Interpolation.CUBICSPLINE:
-            h00, h10, h01, h11 = (h[:, None, None] for h in _hermite_basis(u))
-            q = h00 * v[i] + h10 * self.out_tangents[i] + h01 * v[i + 1] + h11 * self.in_tangents[i]
-            return _normalize(q)
-        # slerp(q0, q1, u) = (sin((1-u)θ)·q0 + sin(uθ)·q1) / sin θ, short way prepared at build.
-        theta = self.angles[i]                     # (T, g)
-        inv_sin = self.inv_sin[i]
-        uu = u[:, None]
-        near = inv_sin == 0.0
-        w0 = np.where(near, 1.0 - uu, np.sin((1.0 - uu) * theta) * inv_sin)
-        w1 = np.where(near, uu, np.sin(uu * theta) * inv_sin)
-        q = w0[..., None] * v[i] + w1[..., None] * self.ends[i]
-        if near.any():
-            q = _normalize(q)
-        return q
+            term = ws.get("term", block.shape, block.dtype)
+            for c, (table, h) in enumerate(zip(self.tables, _hermite_basis(u))):
+                target = block if c == 0 else term
+                np.take(table, i, axis=0, mode="clip", out=target)
+                target *= h[..., None]
+                if c:
+                    block += term
+            norm = np.sqrt(np.einsum("tgc,tgc->tg", block, block, out=ws.get("norm", (n, g), block.dtype)))
+            block /= norm[..., None]
+            return
+        # slerp: (sin((1−u)θ)·q0 + sin(uθ)·q1) / sin θ
+        w0 = np.take(self.angles, i, axis=0, mode="clip", out=ws.get("w0", (n, g), block.dtype))
+        w1 = np.multiply(w0, u, out=ws.get("w1", (n, g), block.dtype))
+        w0 -= w1                                  # (1 − u)·θ
+        np.sin(w0, out=w0)
+        np.sin(w1, out=w1)
+        inv = np.take(self.inv_sin, i, axis=0, mode="clip", out=ws.get("inv", (n, g), block.dtype))
+        w0 *= inv
+        w1 *= inv
+        np.take(self.tables[0], i, axis=0, mode="clip", out=block)
+        block *= w0[..., None]
+        end = np.take(self.tables[1], i, axis=0, mode="clip", out=ws.get("end", block.shape, block.dtype))
+        end *= w1[..., None]
+        block += end
 
 
 @dataclass(frozen=True, eq=False)
@@ -264,6 +352,7 @@ class QuatPack:
     names: tuple[str, ...]
     groups: tuple[_QuatGroup, ...]
     dtype: np.dtype
+    workspace: _Workspace
 
     @property
     def num_tracks(self) -> int:
@@ -271,37 +360,45 @@ class QuatPack:
 
     @classmethod
     def build(cls, tracks: Sequence[QuatTrack], dtype=np.float64) -> "QuatPack":
+        dtype = np.dtype(dtype)
         groups = []
         for interp, times, columns in _group(tracks):
             k = times.shape[0]
             raw = np.stack([np.asarray(tracks[c].values, dtype=np.float64).reshape(k, 4) for c in columns], axis=1)
-            ends = angles = inv_sin = out_t = in_t = None
+            tables: tuple[np.ndarray, ...] = ()
+            angles = inv_sin = None
             if interp is Interpolation.CUBICSPLINE:
                 # Tangents belong to the stored (unnormalised) values: keep both as given.
-                values = raw
-                pairs = [_tangents(tracks[c], k, (4,)) for c in columns]
-                a = np.stack([p[0] for p in pairs], axis=1)
-                b = np.stack([p[1] for p in pairs], axis=1)
-                dt = np.diff(times)[:, None, None]
-                out_t, in_t = dt * b[:-1], dt * a[1:]
+                keys = raw if k > 1 else _normalize(raw)
+                if k > 1:
+                    pairs = [_tangents(tracks[c], k, (4,)) for c in columns]
+                    a = np.stack([p[0] for p in pairs], axis=1)
+                    b = np.stack([p[1] for p in pairs], axis=1)
+                    dt = np.diff(times)[:, None, None]
+                    tables = (raw[:-1], dt * b[:-1], raw[1:], dt * a[1:])
             else:
-                values = _normalize(raw)
+                keys = _normalize(raw)
                 if interp is Interpolation.LINEAR and k > 1:
-                    q0, q1 = values[:-1], values[1:]
-                    dot = np.sum(q0 * q1, axis=-1)
-                    ends = np.where((dot < 0.0)[..., None], -q1, q1)
-                    cos = np.clip(np.abs(dot), -1.0, 1.0)
-                    angles = np.arccos(cos)
-                    sin = np.sin(angles)
-                    inv_sin = np.where(angles > _SLERP_EPS, 1.0 / np.where(sin > 0, sin, 1.0), 0.0)
-            groups.append(_QuatGroup(interp, Segments.build(times), np.asarray(columns, dtype=np.intp),
-                                     values, ends, angles, inv_sin, out_t, in_t))
-        return cls(tuple(t.name for t in tracks), tuple(groups), np.dtype(dtype))
+                    q0, q1 = keys[:-1], keys[1:]
+                    q1 = np.where((np.sum(q0 * q1, axis=-1) < 0.0)[..., None], -q1, q1)
+                    # 2·atan2(|q0 − q1|, |q0 + q1|) is accurate also for nearly equal keys.
+                    theta = 2.0 * np.arctan2(np.linalg.norm(q0 - q1, axis=-1), np.linalg.norm(q0 + q1, axis=-1))
+                    theta = np.maximum(theta, _MIN_ANGLE)
+                    tables, angles, inv_sin = (q0, q1), theta, 1.0 / np.sin(theta)
+            cols, whole = _columns(columns, len(tracks))
+            cast = (lambda x: None if x is None else np.ascontiguousarray(x, dtype=dtype))
+            groups.append(_QuatGroup(interp, Segments.build(times), cols, whole, cast(keys),
+                                     tuple(cast(x) for x in tables), cast(angles), cast(inv_sin)))
+        return cls(tuple(t.name for t in tracks), tuple(groups), dtype, _Workspace())
 
-    def sample(self, times: np.ndarray) -> np.ndarray:
+    def sample(self, times: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
         """Unit quaternions at `times` (T,): an array (T, n, 4) in track order."""
         t = np.asarray(times, dtype=np.float64).reshape(-1)
-        out = np.empty((t.shape[0], len(self.names), 4), dtype=self.dtype)
+        if out is None:
+            out = np.empty((t.shape[0], len(self.names), 4), dtype=self.dtype)
         for group in self.groups:
-            out[:, group.columns] = group.sample(t)
+            block = out if group.whole and out.flags.c_contiguous else \
+                self.workspace.get("block", (t.shape[0], group.width, 4), out.dtype)
+            group.sample_into(t, block, self.workspace)
+            _place(out, group.columns, block)
         return out

@@ -176,10 +176,16 @@ def test_quaternions_agree_with_euler_through_matrices(name):
     assert rig_q.joints[rig_q.joint_index(clip_q.quat_names[0])].quat == 0
 
 
-def test_clip_follows_rig_representation():
+def test_clip_follows_rig_representation_and_binds():
     path = shared_file("bvh/02_01.bvh")
-    clip = bvh.load_clip(path, rig=bvh.load_rig(path, quaternions=True))
+    rig = bvh.load_rig(path, quaternions=True)
+    clip = bvh.load_clip(path, rig=rig)
     assert len(clip.quat_tracks) == 31 and len(clip.float_tracks) == 3
+    assert list(clip.float_names) == rig.float_names and list(clip.quat_names) == rig.quat_names
+    other = bvh.load_rig(shared_file("bvh/002_03.bvh"))
+    with pytest.raises(FormatError) as info:
+        bvh.load_clip(path, rig=other)
+    assert info.value.errors[0].code == "clip-channel"
 
 
 def test_scale_and_end_sites():
@@ -273,9 +279,8 @@ def test_bad_small_files(tmp_path, edit, code, line):
 
 
 def test_unknown_option_and_missing_file(tmp_path):
-    with pytest.raises(FormatError) as info:
+    with pytest.raises(TypeError, match="quaternion"):
         bvh.load_rig(write(tmp_path, SMALL), quaternion=True)
-    assert info.value.errors[0].code == "bvh-option"
     with pytest.raises(FormatError) as info:
         bvh.load_clip(tmp_path / "absent.bvh")
     assert info.value.errors[0].code == "bvh-io"

@@ -385,6 +385,18 @@ def test_scale_option():
     np.testing.assert_allclose(skin_s.positions, skin.positions * 0.01)
 
 
+def test_clip_bound_to_rig():
+    path = shared_file("gltf/Fox.glb")
+    rig = gltf.load_rig(path)
+    clip = gltf.load_clip(path, rig=rig, animation="Walk")
+    assert list(clip.float_names) == rig.float_names and list(clip.quat_names) == rig.quat_names
+    free = gltf.load_clip(path, animation="Walk")
+    pose = clip.evaluate(np.array([0.3]))
+    np.testing.assert_allclose(pose.quats[0, [rig.quat_index(n) for n in free.quat_names]],
+                               QuatPack.build(free.quat_tracks).sample(np.array([0.3]))[0])
+    assert pose.floats[0, rig.float_index("b_Head_05.sx")] == pytest.approx(1.0)
+
+
 def test_describe_lists_animations():
     text = gltf.describe(shared_file("gltf/Fox.glb"))
     assert "'Survey': 3.417 s" in text and "'Walk'" in text and "'Run'" in text and "24 joints" in text
@@ -541,6 +553,7 @@ def test_external_buffer_missing_and_wrong_animation(tmp_path):
     diag = expect_error(shared_file("gltf/Fox.glb"), "gltf-option", animation="Jog")
     assert "'Survey'" in diag.hint and "'Run'" in diag.hint
     expect_error(shared_file("gltf/Fox.glb"), "gltf-option", animation=7)
-    expect_error(shared_file("gltf/Fox.glb"), "gltf-option", loader=gltf.load_rig, quaternions=True)
+    with pytest.raises(TypeError, match="quaternions"):
+        gltf.load_rig(shared_file("gltf/Fox.glb"), quaternions=True)
     expect_error(shared_file("gltf/InterpolationTest.glb"), "gltf-skin", loader=gltf.load_skin)
     expect_error(tmp_path / "absent.glb", "gltf-io")

@@ -215,3 +215,35 @@ def test_quats_match_reference(times, seed, interp):
     np.testing.assert_allclose(np.linalg.norm(out, axis=-1), 1.0, atol=1e-12)
     expected = np.array([ref_quat(track, t) for t in s])
     assert same_rotation(out, expected, atol=1e-9)
+
+
+def test_out_argument_and_float32_quats():
+    rng = np.random.default_rng(11)
+    times = np.array([0.0, 0.5, 1.0, 1.5])
+    keys = rng.normal(size=(4, 4))
+    tracks = [QuatTrack("a", times, keys), QuatTrack("b", times[:3], keys[:3], I.STEP),
+              QuatTrack("c", times, keys[::-1])]
+    s = np.linspace(-0.2, 1.7, 19)
+    ref = QuatPack.build(tracks).sample(s)
+    out = np.full((19, 3, 4), np.nan)
+    assert QuatPack.build(tracks).sample(s, out=out) is out
+    np.testing.assert_array_equal(out, ref)
+    low = QuatPack.build(tracks, dtype=np.float32).sample(s)
+    assert low.dtype == np.float32
+    np.testing.assert_allclose(low, ref, atol=1e-6)
+    ftracks = [FloatTrack("x", times, keys[:, 0], I.LINEAR), FloatTrack("y", times[:2], keys[:2, 1], I.LINEAR)]
+    fout = np.empty((19, 2))
+    FloatPack.build(ftracks).sample(s, out=fout)
+    np.testing.assert_allclose(fout[:, 0], [ref_float(ftracks[0], t) for t in s])
+    np.testing.assert_allclose(fout[:, 1], [ref_float(ftracks[1], t) for t in s])
+
+
+def test_repeated_calls_with_different_batch_sizes():
+    """Scratch buffers are reused per shape: results never leak between calls."""
+    times = np.arange(6) / 30.0
+    track = QuatTrack("q", times, np.tile([1.0, 0.0, 0.0, 0.0], (6, 1)) + np.arange(6)[:, None] * [0, 0.1, 0, 0])
+    pack = QuatPack.build([track])
+    a = pack.sample(np.array([0.05, 0.1]))
+    pack.sample(np.linspace(0, 0.2, 50))
+    np.testing.assert_array_equal(pack.sample(np.array([0.05, 0.1])), a)
+    np.testing.assert_allclose(a[:, 0], [ref_quat(track, 0.05), ref_quat(track, 0.1)], atol=1e-12)

@@ -310,10 +310,10 @@ def read(path: str | Path, motion: bool = True) -> BvhFile:
 # Rig and clip
 # ---------------------------------------------------------------------------------------
 def _check_options(path: str | Path, opts: dict) -> None:
+    """An option no BVH reader takes is a programming error: TypeError (as in graphrt.formats)."""
     unknown = sorted(set(opts) - set(_OPTIONS))
     if unknown:
-        raise format_error(str(path), f"unknown BVH option(s) {', '.join(unknown)}", code="bvh-option",
-                           hint=f"BVH takes {', '.join(_OPTIONS)}")
+        raise TypeError(f"unknown BVH option(s) {', '.join(unknown)} for {path}; BVH takes {', '.join(_OPTIONS)}")
 
 
 def _axis_quats(axis: str, angles: np.ndarray) -> np.ndarray:
@@ -470,8 +470,10 @@ def load_clip(path: str | Path, rig: Rig | None = None, scale: float = 1.0,
               quaternions: bool | None = None, animation: str | int | None = None, **opts) -> Clip:
     """The clip of a BVH file: LINEAR tracks, frame i at i · frame time, wrap "cycle".
 
-    `quaternions` defaults to the representation of `rig` (quaternion slots named by the
-    file's joints), else False. `animation` may be None, 0 or the file's stem (a BVH file
+    Without `rig` the clip's layout is its own channels in file order; with `rig` it is
+    bound to the rig's layout (`Clip.bind`: a channel the rig lacks is a ``clip-channel``
+    error) and `quaternions` defaults to the rig's representation (quaternion slots named
+    by the file's joints). `animation` may be None, 0 or the file's stem (a BVH file
     holds one clip). Raises FormatError."""
     _check_options(path, opts)
     if animation not in (None, 0, Path(path).stem):
@@ -481,11 +483,14 @@ def load_clip(path: str | Path, rig: Rig | None = None, scale: float = 1.0,
     bvh = read(path)
     quaternions = _wants_quaternions(bvh, rig, quaternions)
     own_rig = rig if rig is not None else build_rig(bvh, float(scale), quaternions)
-    return build_clip(bvh, own_rig, float(scale), quaternions)
+    clip = build_clip(bvh, own_rig, float(scale), quaternions)
+    return clip if rig is None else clip.bind(rig)
 
 
-def describe(path: str | Path) -> str:
-    """A readable summary for `graphrt inspect`: joints, channels, rotation orders, frames."""
+def describe(path: str | Path, rig: Rig | None = None, **opts) -> str:
+    """A readable summary for `graphrt inspect`: joints, channels, rotation orders, frames.
+    (`rig` and the loader options are accepted for a uniform call and not needed.)"""
+    _check_options(path, opts)
     bvh = read(path)
     real = [j for j in bvh.joints if not j.end_site]
     roots = [j.name for j in real if j.parent < 0]

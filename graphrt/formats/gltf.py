@@ -893,10 +893,11 @@ def _build_skin(doc: GltfFile, layout: _Layout, scale: float) -> Skin:
 # Entry points
 # ---------------------------------------------------------------------------------------
 def _check_options(doc_path: str | Path, opts: dict) -> None:
+    """An option no glTF reader takes is a programming error: TypeError (as in graphrt.formats)."""
     unknown = sorted(set(opts) - set(_OPTIONS))
     if unknown:
-        raise FormatError(Diagnostic("gltf-option", f"unknown glTF option(s) {', '.join(unknown)}",
-                                     file=str(doc_path), hint=f"glTF takes {', '.join(_OPTIONS)}"))
+        raise TypeError(f"unknown glTF option(s) {', '.join(unknown)} for {doc_path}; "
+                        f"glTF takes {', '.join(_OPTIONS)}")
 
 
 def load_rig(path: str | Path, scale: float = 1.0, **opts) -> Rig:
@@ -909,13 +910,16 @@ def load_rig(path: str | Path, scale: float = 1.0, **opts) -> Rig:
 def load_clip(path: str | Path, rig: Rig | None = None, animation: str | int | None = None,
               scale: float = 1.0, **opts) -> Clip:
     """One animation of a glTF file as a clip (`animation`: name, ``animation<i>`` or
-    index; the first by default). Raises FormatError, listing the names when one is wrong."""
+    index; the first by default). Without `rig` the clip's layout is its tracks (the
+    animated channels); with `rig` it is bound to the rig's layout (`Clip.bind`).
+    Raises FormatError, listing the names when one is wrong."""
     _check_options(path, opts)
     doc = GltfFile(path)
     layout = _layout(doc)
     a = doc.animation_index(animation)
     own = _build_rig(doc, layout, float(scale)) if rig is None else rig
-    return _build_clip(doc, layout, own, a, float(scale))
+    clip = _build_clip(doc, layout, own, a, float(scale))
+    return clip if rig is None else clip.bind(rig)
 
 
 def load_skin(path: str | Path, scale: float = 1.0, **opts) -> Skin:
@@ -925,8 +929,10 @@ def load_skin(path: str | Path, scale: float = 1.0, **opts) -> Skin:
     return _build_skin(doc, _layout(doc), float(scale))
 
 
-def describe(path: str | Path) -> str:
-    """A readable summary for `graphrt inspect`: container, rig, skin, animations."""
+def describe(path: str | Path, rig: Rig | None = None, **opts) -> str:
+    """A readable summary for `graphrt inspect`: container, rig, skin, animations.
+    (`rig` and the loader options are accepted for a uniform call and not needed.)"""
+    _check_options(path, opts)
     doc = GltfFile(path)
     layout = _layout(doc)
     rig = _build_rig(doc, layout, 1.0)
