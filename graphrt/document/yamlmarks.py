@@ -392,6 +392,7 @@ def _stream_yaml(text: str, b: _Builder) -> None:
     MapEnd, SeqEnd, Alias = yaml.MappingEndEvent, yaml.SequenceEndEvent, yaml.AliasEvent
     DocStart, StreamEnd = yaml.DocumentStartEvent, yaml.StreamEndEvent
     resolve = resolve_plain
+    long_plain = min(4000, max_string)     # past this, a plain scalar needs a closer look
     # The innermost collection: its object, path, kind, next key (None: a key is due),
     # silent (inside a duplicate key's value), anchor and the value count at its start.
     container: Any = None
@@ -431,7 +432,7 @@ def _stream_yaml(text: str, b: _Builder) -> None:
                 tag = event.tag
                 style = None
                 if tag is None and event.implicit[0]:
-                    if len(raw) > 4000:
+                    if len(raw) > long_plain:
                         if len(raw) > max_string:
                             b._too_long(len(raw), line, col)
                         if _INT.match(raw):  # Python refuses int() of > 4300 digits
@@ -602,6 +603,9 @@ def _syntax_problem(exc: yaml.MarkedYAMLError, text: str) -> Problem:
     mark = exc.problem_mark or exc.context_mark
     line, col = (mark.line + 1, mark.column + 1) if mark is not None else (0, 0)
     message = exc.problem or exc.context or "malformed YAML"
+    if "nesting depth" in message:        # libyaml's own limit (1000 levels)
+        return Problem("too-deep", "nesting deeper than the YAML parser allows", line, col,
+                       hint="graph documents need fewer than 10 levels")
     hint = None
     if exc.context and exc.problem:
         ctx = exc.context_mark
