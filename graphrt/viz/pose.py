@@ -156,3 +156,37 @@ def draw_clip_frames(rig: Rig, clip, path: str | Path, *, frames: int = 6, start
     titles = [f"{t:.2f} s" for t in times]
     return draw_poses(rig, pose, path, views=views, titles=titles,
                       title=kwargs.pop("title", clip.name), **kwargs)
+
+
+def run_frames(graph, path: str | Path, *, duration: float, fps: float = 60.0, sets=None, events=(),
+               frames: int = 6, views: Sequence[str] = ("front", "side"), **kwargs) -> Path:
+    """Run one instance of a loaded graph (`graphrt.load`) and draw `frames` evenly
+    spaced updates, each placed by its mover matrix (so a jump rises, a walk advances).
+
+    `events` are (time, name), sent before the first update that starts at or after
+    time − 1e-9, as `graphrt run --event` does."""
+    crowd = graph.instantiate(1)
+    for name, value in (sets or {}).items():
+        crowd.set(name, value)
+    dt = 1.0 / fps
+    total = max(int(round(duration * fps)), 1)
+    wanted = set(np.round(np.linspace(total / frames, total, frames)).astype(int).tolist())
+    pending = sorted(events, key=lambda e: e[0])
+    floats, quats, movers, titles = [], [], [], []
+    k = 0
+    for i in range(total):
+        while k < len(pending) and pending[k][0] - 1e-9 <= i * dt:
+            crowd.send(pending[k][1])
+            k += 1
+        frame = crowd.update(dt)
+        if i + 1 in wanted:
+            floats.append(np.asarray(frame.pose.floats[0], dtype=np.float64).copy())
+            quats.append(np.asarray(frame.pose.quats[0], dtype=np.float64).copy())
+            movers.append(np.asarray(frame.mover[0], dtype=np.float64).copy())
+            label = f"{(i + 1) * dt:.2f} s"
+            for machine in getattr(graph, "machine_index", {}) or {}:
+                label += f"\n{np.asarray(crowd.state(machine))[0]}"
+            titles.append(label)
+    pose = Pose(np.stack(floats), np.stack(quats))
+    return draw_poses(graph.rig, pose, path, views=views, titles=titles, world=np.stack(movers),
+                      title=kwargs.pop("title", f"{getattr(graph, 'name', '')}"), **kwargs)

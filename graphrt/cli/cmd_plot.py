@@ -1,0 +1,145 @@
+"""`graphrt plot CLIP_OR_GRAPH [-o FILE.png]`: curves over time, or stick figures.
+
+    graphrt plot graphs/clips/walk.anim --rig graphs/rigs/humanoid.skel -o walk.png
+    graphrt plot graphs/clips/walk.anim --rig graphs/rigs/humanoid.skel --pose --frames 8 -o walk_pose.png
+    graphrt plot graphs/complex_jump.yaml --event 0.2:JUMP_PRESS --event 0.9:JUMP_RELEASE --duration 3
+    graphrt plot graphs/locomotion.yaml --set speed=2 --pose --frames 6 --duration 3
+
+A clip file (.anim .bvh .gltf .glb) plots its channel curves (`--channel GLOB` picks
+channels; `--start`/`--duration` the time span); a graph document (.yaml .yml .json)
+is run for `--duration` seconds at `--fps` with `--set` and `--event` (as `graphrt run`)
+and plots its parameters, state timelines, mover and events. `--pose` draws stick
+figures instead: `--frames` evenly spaced frames, front and side views (`--views`).
+A `.anim` needs `--rig` for names and for `--pose`; BVH and glTF files carry their rig.
+
+Needs matplotlib (`pip install 'graphrt[plot]'`). Exit codes: 0 written, 1 a bad
+input file or graph (diagnostics on stderr) or matplotlib missing, 2 usage.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from graphrt.diagnostics import GraphrtError
+
+GRAPH_SUFFIXES = (".yaml", ".yml", ".json")
+CLIP_SUFFIXES = (".anim", ".bvh", ".gltf", ".glb")
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("source", metavar="CLIP_OR_GRAPH", help="a clip file or a graph document")
+    parser.add_argument("-o", "--output", metavar="FILE.png", default=None,
+                        help="the picture (default: SOURCE's name with .png, in the current folder)")
+    parser.add_argument("--rig", metavar="FILE", default=None, help="rig for an .anim clip (.skel)")
+    parser.add_argument("--animation", metavar="NAME", default=None, help="glTF: animation name or index")
+    parser.add_argument("--scale", type=float, default=None, help="unit scale for BVH/glTF translations")
+    parser.add_argument("--channel", metavar="GLOB", action="append", default=None,
+                        help="clip channels to draw (repeatable; default: every channel that moves)")
+    parser.add_argument("--start", type=float, default=None, help="clip time to start at (s)")
+    parser.add_argument("--duration", type=float, default=None,
+                        help="seconds to plot (clip: its range or two loops; graph: 3)")
+    parser.add_argument("--fps", type=float, default=60.0, help="graph runs: updates per second")
+    parser.add_argument("--set", metavar="NAME=VALUE", action="append", default=[],
+                        help="graph runs: a parameter value (repeatable)")
+    parser.add_argument("--event", metavar="TIME:NAME", action="append", default=[],
+                        help="graph runs: send NAME at TIME seconds (repeatable)")
+    parser.add_argument("--root", metavar="DIR", action="append", default=[],
+                        help="graph runs: an extra folder the graph may read assets from")
+    parser.add_argument("--pose", action="store_true", help="stick figures instead of curves")
+    parser.add_argument("--frames", type=int, default=6, help="with --pose: how many frames")
+    parser.add_argument("--views", default="front,side", help="with --pose: views, from front,side,top")
+
+
+def _parse_sets(items: list[str]) -> dict[str, float]:
+    out = {}
+    for item in items:
+        name, sep, value = item.partition("=")
+        if not sep or not name:
+            raise ValueError(f"--set expects NAME=VALUE, got {item!r}")
+        low = value.strip().lower()
+        out[name.strip()] = 1.0 if low == "true" else 0.0 if low == "false" else float(value)
+    return out
+
+
+def _parse_events(items: list[str]) -> list[tuple[float, str]]:
+    out = []
+    for item in items:
+        time, sep, name = item.partition(":")
+        if not sep or not name:
+            raise ValueError(f"--event expects TIME:NAME, got {item!r}")
+        out.append((float(time), name.strip()))
+    return out
+
+
+def run(args: argparse.Namespace) -> int:
+    source = Path(args.source)
+    if not source.is_file():
+        print(f"graphrt: error: no such file: {source}", file=sys.stderr)
+        return 2
+    suffix = source.suffix.lower()
+    if suffix not in GRAPH_SUFFIXES + CLIP_SUFFIXES:
+        print(f"graphrt: error: cannot plot '{source.name}': give a clip ({' '.join(CLIP_SUFFIXES)}) "
+              f"or a graph ({' '.join(GRAPH_SUFFIXES)})", file=sys.stderr)
+        return 2
+    out = Path(args.output) if args.output else Path(source.stem + (".pose" if args.pose else "") + ".png")
+    if out.suffix.lower() != ".png":
+        print(f"graphrt: error: plots are PNG files, not '{out.name}'", file=sys.stderr)
+        return 2
+    views = tuple(v.strip() for v in args.views.split(",") if v.strip())
+    try:
+        sets = _parse_sets(args.set)
+        events = _parse_events(args.event)
+        if suffix in GRAPH_SUFFIXES:
+            _plot_graph(args, source, out, sets, events, views)
+        else:
+            _plot_clip(args, source, out, views)
+    except ValueError as exc:
+        print(f"graphrt: error: {exc}", file=sys.stderr)
+        return 2
+    except GraphrtError as exc:
+        for diagnostic in exc.errors:
+            print(diagnostic.format(), file=sys.stderr)
+        return 1
+    print(out)
+    return 0
+
+
+def _plot_clip(args: argparse.Namespace, source: Path, out: Path, views: tuple[str, ...]) -> None:
+    import graphrt
+    from graphrt.viz.plot import plot_clip
+    from graphrt.viz.pose import draw_clip_frames
+
+    options = {} if args.scale is None else {"scale": args.scale}
+    rig = None
+    if args.rig:
+        rig = graphrt.load_rig(args.rig)
+    elif source.suffix.lower() != ".anim":
+        rig = graphrt.load_rig(source, **options)
+    clip_options = dict(options)
+    if args.animation is not None:
+        clip_options["animation"] = int(args.animation) if args.animation.isdigit() else args.animation
+    clip = graphrt.load_clip(source, rig=rig, **clip_options)
+    if args.pose:
+        if rig is None:
+            raise ValueError("--pose on an .anim clip needs --rig FILE.skel")
+        start = clip.start if args.start is None else args.start
+        end = clip.end if args.duration is None else start + args.duration
+        draw_clip_frames(rig, clip, out, frames=args.frames, start=start, end=end, views=views)
+    else:
+        plot_clip(clip, out, duration=args.duration, start=args.start, channels=args.channel)
+
+
+def _plot_graph(args: argparse.Namespace, source: Path, out: Path, sets: dict, events: list,
+                views: tuple[str, ...]) -> None:
+    import graphrt
+    from graphrt.viz.plot import plot_run
+
+    duration = 3.0 if args.duration is None else args.duration
+    if not args.pose:
+        plot_run(source, out, duration=duration, fps=args.fps, sets=sets, events=events, roots=args.root)
+        return
+    from graphrt.viz.pose import run_frames
+    graph = graphrt.load(source, roots=args.root)
+    run_frames(graph, out, duration=duration, fps=args.fps, sets=sets, events=events, frames=args.frames,
+               views=views)
