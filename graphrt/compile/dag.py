@@ -203,7 +203,7 @@ def action_inputs(action: m.ActionSpec | None, prefix: str, params: dict[str, m.
     out = []
     for name, value in action.set.items():
         p = params.get(name)
-        want = "bool" if p is not None and p.type == "bool" else "float"
+        want = "any" if p is None else ("bool" if p.type == "bool" else "float")   # unknown: reported apart
         out.append((f"{prefix}.set.{name}", value, want, (prefix, "set", name)))
     if action.launch is not None:
         out.append((f"{prefix}.launch", action.launch, "float", (prefix, "launch")))

@@ -79,7 +79,7 @@ def _check(source: Any, expected: str, env: tuple[tuple[str, str], ...], limits:
     tree = _parse(source, limits)
     if isinstance(tree, E.ExprError):
         return ((tree.code, tree.message, tree.offset if isinstance(source, str) else None, tree.hint),)
-    _kind, diags = E.check(tree, dict(env), expected)
+    _kind, diags = E.check(tree, dict(env), None if expected == "any" else expected)
     offset_ok = isinstance(source, str)
     return tuple((d.code, d.message, (d.column - 1) if offset_ok and d.column else None, d.hint) for d in diags)
 
@@ -104,3 +104,26 @@ def _quoted_name(message: str) -> str | None:
     start = message.find("'")
     end = message.find("'", start + 1)
     return message[start + 1:end] if 0 <= start < end else None
+
+
+def name_offset(source: Any, names: "set[str] | frozenset[str]") -> int | None:
+    """0-based offset in the text of the first (leftmost) use of any of `names`."""
+    if not isinstance(source, str):
+        return None
+    tree = _parse(source, DEFAULT_LIMITS)
+    if isinstance(tree, E.ExprError):
+        return None
+    best = None
+    stack = [tree]
+    while stack:
+        node = stack.pop()
+        if isinstance(node, E.Name):
+            if node.name in names and (best is None or node.offset < best):
+                best = node.offset
+        elif isinstance(node, E.Unary):
+            stack.append(node.operand)
+        elif isinstance(node, E.Binary):
+            stack += (node.left, node.right)
+        elif isinstance(node, E.Call):
+            stack += node.args
+    return best

@@ -228,9 +228,12 @@ class _Checker:
                 self.report("port-type", f"{port} takes a pose (a node of {where}), but '{u.name}' is {kind}",
                             u.path, hint=_did_you_mean(u.name, u.candidates))
             elif u.what == "value-port-node":
+                from .expressions import name_offset
+                value = self.dag.nodes[u.node]["exprs"].get(u.port) if u.node in self.dag else None
                 self.report("port-type", f"`{u.port}` takes a value (a number, parameter or expression), but "
                             f"'{u.name}' is a node of {where} (a pose)", u.path,
-                            hint="read a parameter instead, e.g. a float parameter set by the host")
+                            hint="read a parameter instead, e.g. a float parameter set by the host",
+                            offset=name_offset(value, {u.name}))
             # "expr" (does not parse) is reported by check_expressions
 
     def value_kind(self, name: str) -> str:
@@ -288,7 +291,7 @@ class _Checker:
             names = X.names_read(value)
             machine_only = sorted(n for n in names if n in D.BUILTINS and n not in self.doc.parameters)
             if machine_only:
-                self.check_machine_context(nid, machine_only, path)
+                self.check_machine_context(nid, machine_only, path, value)
         # `set:` targets must be parameters; constant values must lie in their range
         for mname, machine in self.doc.machines.items():
             for sname, st in machine.states.items():
@@ -307,7 +310,7 @@ class _Checker:
             return set()
         return {self.dag.nodes[n]["name"] for n in scope.nodes}
 
-    def check_machine_context(self, nid: str, names: list[str], path: tuple) -> None:
+    def check_machine_context(self, nid: str, names: list[str], path: tuple, value: Any) -> None:
         scope_id = self.dag.nodes[nid]["scope"] if nid in self.dag else ""
         scope = self.scopes[scope_id]
         if scope.kind in (D.MACHINE, D.STATE):
@@ -315,13 +318,16 @@ class _Checker:
         outside = D.used_outside_machines(self.dag, scope_id)
         if not outside:
             return
+        from .expressions import name_offset
         what = " and ".join(f"`{n}`" for n in names)
+        offset = name_offset(value, set(names))
         if scope.kind == D.GRAPH:
             self.report("machine-context", f"{what} exists only inside a machine state, but this node is in "
-                        "the top-level graph", path, hint="move the node into a state's subgraph, or use a parameter")
+                        "the top-level graph", path, offset=offset,
+                        hint="move the node into a state's subgraph, or use a parameter")
         else:
             self.report("machine-context", f"{what} exists only inside a machine state, but subgraph "
-                        f"'{scope.name}' is also used outside any machine", path,
+                        f"'{scope.name}' is also used outside any machine", path, offset=offset,
                         hint="use the subgraph only from states, or use a parameter")
 
     def check_actions(self, action: m.ActionSpec, path: tuple) -> None:
@@ -348,13 +354,16 @@ class _Checker:
             if scope.kind not in (D.GRAPH, D.SUBGRAPH):
                 continue
             for cycle in D.dataflow_cycles(self.dag, sid):
-                names = [self.dag.nodes[n]["name"] for n in cycle]
+                # point at the loop's first reference in the file: a node's input naming the
+                # node before it; the message lists the loop in dataflow order from there
+                n = len(cycle)
+                edges = [(cycle[i], cycle[(i + 1) % n]) for i in range(n)]
+                located = [(self.marks.locate(p), i, p) for i, (u, v) in enumerate(edges)
+                           if (p := self.edge_path(u, v)) is not None]
+                _mark, start, path = min(located)
+                names = [self.dag.nodes[cycle[(start + k) % n]]["name"] for k in range(n)]
                 loop = " → ".join(names + [names[0]])
-                # point at the input of the first node that reads the previous one in the loop
-                consumer, producer = cycle[1 % len(cycle)], cycle[0]
-                path = self.edge_path(producer, consumer) or self.dag.nodes[consumer]["path"]
-                self.report("dataflow-cycle", f"dataflow cycle in {_scope_words(scope)}: {loop}", path,
-                            hint="a node may not depend on its own output")
+                self.report("dataflow-cycle", f"dataflow cycle in {_scope_words(scope)}: {loop}", path, hint="a node may not depend on its own output")
 
     def edge_path(self, u: str, v: str) -> tuple | None:
         data = self.dag.get_edge_data(u, v) or {}
@@ -362,26 +371,30 @@ class _Checker:
         return min(paths, key=lambda p: self.marks.locate(p)) if paths else None
 
     def check_includes(self) -> None:
-        for cycle in D.include_cycles(self.dag):
-            named = [s for s in cycle if self.scopes[s].kind in (D.SUBGRAPH, D.MACHINE)]
-            if not named:
+        includes: nx.DiGraph = self.dag.graph["includes"]
+        reached = {s: i for i, s in enumerate(nx.dfs_preorder_nodes(includes, ""))}
+        order = {s: i for i, s in enumerate(self.scopes)}
+        for comp in nx.strongly_connected_components(includes):
+            if len(comp) == 1 and not includes.has_edge(next(iter(comp)), next(iter(comp))):
                 continue
+            # enter the loop where the document first reaches it; it closes at the use
+            # that leads back there
+            entry = min(comp, key=lambda s: (reached.get(s, 1 << 30), order.get(s, 0)))
+            cycle = [u for u, _v in nx.find_cycle(includes.subgraph(comp), source=entry)]
+            named = [s for s in cycle if self.scopes[s].kind in (D.SUBGRAPH, D.MACHINE)]
             words = [_scope_words(self.scopes[s]) for s in named]
-            first = named[0]
-            # where the loop closes: the use inside `first`'s chain that leads back to it
-            includes = self.dag.graph["includes"]
-            i = cycle.index(first)
-            prev = cycle[i - 1]
-            edge = includes.get_edge_data(prev, first) or {}
+            edge = includes.get_edge_data(cycle[-1], entry) or {}
             loop = " → ".join(words + [words[0]])
-            what = "includes itself" if len(named) == 1 else "include each other"
-            self.report("recursive-include", f"{words[0]} {what}: {loop}", edge.get("path", self.scopes[first].path),
+            via = "" if len(named) == 1 else " through " + ", ".join(words[1:])
+            self.report("recursive-include", f"{words[0]} includes itself{via}: {loop}",
+                        edge.get("path", self.scopes[entry].path),
                         hint="a subgraph or machine may not use itself, directly or through nesting")
 
     def check_unused(self) -> None:
+        broken = {u.scope for u in self.dag.graph["unresolved"] if u.what in ("node", "pose-port-value")}
         for sid, scope in self.scopes.items():
-            if scope.kind not in (D.GRAPH, D.SUBGRAPH) or scope.output is None:
-                continue
+            if scope.kind not in (D.GRAPH, D.SUBGRAPH) or scope.output is None or sid in broken:
+                continue   # with a dangling input, "unused" would only repeat that error
             needed = D.dependencies(self.dag, scope.output) | {scope.output}
             for n in scope.nodes:
                 if n not in needed:
@@ -531,7 +544,7 @@ class _Checker:
             else:
                 message = f"state '{s}' of machine '{mname}' has no way out and is not `final`"
             self.report("dead-end-state", message, mpath + ("states", s), key=True,
-                        hint="add a transition from it (or a global one), or mark it `final: true`")
+                        hint="add a transition from it or a global one, or mark it `final: true`")
 
     def check_unhandled(self, handled: set[str]) -> None:
         if not self.doc.machines:
@@ -634,11 +647,17 @@ class _Checker:
             self.report(code, message, ("rig",) + suffix)
         return rig
 
-    def load_cached(self, key: tuple, resolved: Path, path: tuple, load) -> Any:
+    def load_cached(self, key: tuple, resolved: Path, path: tuple, load, *, channel_fallback=None) -> Any:
+        """The loaded asset, or None after reporting why it could not be loaded.
+        `channel_fallback` handles a loader's ``clip-channel`` refusal (a clip naming
+        channels the rig lacks), which is a channel problem, not an unreadable file."""
         try:
             full_key = key + self.cache.file_key(resolved)
             return self.cache.get(full_key, load)
         except FormatError as exc:
+            if channel_fallback is not None and exc.errors and all(d.code == "clip-channel" for d in exc.errors):
+                channel_fallback()
+                return None
             inner = exc.errors[0] if exc.errors else None
             where = ""
             if inner is not None and inner.line:
@@ -665,8 +684,19 @@ class _Checker:
             options = {k: v for k, v in (("scale", c.scale), ("quaternions", c.quaternions)) if v is not None}
             animation = c.animation
             key = ("clip", resolved, freeze(options), animation, id(rig) if rig is not None else None)
+            def unbound(resolved=resolved, animation=animation, options=options, name=name):
+                # the loader refused to bind: read the clip in its own layout to say what differs
+                opts = dict(options)
+                if rig is not None and "quaternions" not in opts and resolved.suffix.lower() == ".bvh":
+                    opts["quaternions"] = bool(rig.quats)
+                raw = self.load_cached(("clip", resolved, freeze(opts), animation, None), resolved, path,
+                                       lambda: _formats().load_clip(resolved, rig=None, animation=animation, **opts))
+                if raw is not None and rig is not None:
+                    self.check_clip_channels(name, raw, rig, rig_names)
+
             clip = self.load_cached(key, resolved, path,
-                                    lambda: _formats().load_clip(resolved, rig=rig, animation=animation, **options))
+                                    lambda: _formats().load_clip(resolved, rig=rig, animation=animation, **options),
+                                    channel_fallback=unbound)
             if clip is None:
                 continue
             # keep the rig alive with the cache entry: its id is part of the key

@@ -1,0 +1,2 @@
+# expect: empty-document 0:0
+# only comments: no document
