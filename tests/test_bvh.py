@@ -176,6 +176,26 @@ def test_quaternions_agree_with_euler_through_matrices(name):
     assert rig_q.joints[rig_q.joint_index(clip_q.quat_names[0])].quat == 0
 
 
+@pytest.mark.parametrize("name", ["102_01.bvh", "002_03.bvh"])
+def test_forward_kinematics_euler_and_quaternion_rigs_agree(name):
+    """End to end through graphrt's FK: both representations put every joint (End Sites
+    included) at the same place; the rest pose puts each joint at its summed offsets."""
+    path = shared_file(f"bvh/{name}")
+    rig_e, rig_q = bvh.load_rig(path, scale=0.01), bvh.load_rig(path, scale=0.01, quaternions=True)
+    clip_e, clip_q = bvh.load_clip(path, rig=rig_e, scale=0.01), bvh.load_clip(path, rig=rig_q, scale=0.01)
+    times = np.array([0.0, 0.3, 0.77]) * clip_e.end
+    step = clip_e.float_tracks[0].times[1]
+    times = np.round(times / step) * step                     # at frames: Euler and slerp agree
+    pe = rig_e.forward_kinematics(clip_e.evaluate(times))
+    pq = rig_q.forward_kinematics(clip_q.evaluate(times))
+    np.testing.assert_allclose(pe, pq, atol=1e-9)
+    rest = rig_e.joint_positions(rig_e.rest_pose())[0]
+    expected = np.zeros_like(rest)
+    for j, joint in enumerate(rig_e.joints):
+        expected[j] = np.array(joint.offset) + (expected[joint.parent] if joint.parent >= 0 else 0.0)
+    np.testing.assert_allclose(rest, expected, atol=1e-12)
+
+
 def test_clip_follows_rig_representation_and_binds():
     path = shared_file("bvh/02_01.bvh")
     rig = bvh.load_rig(path, quaternions=True)

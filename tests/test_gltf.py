@@ -519,6 +519,8 @@ def _set(path: tuple, value):
     (("buffers", 3, "uri"), "https://example.com/x.bin", "gltf-buffer", ("buffers", 3, "uri")),
     (("buffers", 3, "uri"), "missing.bin", "gltf-buffer", ("buffers", 3, "uri")),
     (("accessors", 6, "bufferView"), KeyError, "gltf-animation", None),
+    (("animations", 0, "channels"), [], "gltf-animation", ("animations", 0, "channels")),
+    (("extensionsRequired",), ["EXT_meshopt_compression"], "gltf-extension", ("extensionsRequired", 0)),
 ])
 def test_corrupted_gltf_fields(tmp_path, path, value, code, where):
     diag = expect_error(corrupt_gltf(tmp_path, _set(path, value)), code)

@@ -39,8 +39,9 @@ chunk lengths or types, ``gltf-json`` invalid JSON or a missing/mistyped field o
 reference, ``gltf-version`` not glTF 2.x, ``gltf-buffer`` missing/short/undecodable
 buffer or a URI outside the file's folder, ``gltf-accessor`` out-of-range view or
 accessor, bad component type, NaN/inf, ``gltf-animation`` unknown interpolation, key
-times not increasing, wrong output count, ``gltf-skin`` no skinned mesh or bad joint
-indices, ``gltf-option`` unknown option or animation name.
+times not increasing, wrong output count, no channels, ``gltf-skin`` no skinned mesh or
+bad joint indices, ``gltf-option`` no such animation, ``gltf-extension`` a required
+compression extension (meshopt, Draco for skins) that is not read.
 """
 from __future__ import annotations
 
@@ -111,6 +112,14 @@ class GltfFile:
             raise self.error("gltf-version", f"asset.version is {version!r}: only glTF 2.x is supported",
                              path=("asset", "version"))
         self.root = root
+        self._check_extensions(("EXT_meshopt_compression",))
+
+    def _check_extensions(self, unsupported: Sequence[str]) -> None:
+        """A required extension that changes how buffers are read cannot be ignored."""
+        for k, name in enumerate(self.field(self.root, "extensionsRequired", (), list, [])):
+            if name in unsupported:
+                raise self.error("gltf-extension", f"the file requires {name}, which graphrt does not read",
+                                 ("extensionsRequired", k), hint="re-export without compression")
 
     # -- errors and typed access ---------------------------------------------------------
     def error(self, code: str, message: str, path: tuple = (), offset: int | None = None,
@@ -735,6 +744,8 @@ def _build_clip(doc: GltfFile, layout: _Layout, rig: Rig, a: int, scale: float) 
     apath = ("animations", a)
     anim = doc.obj(doc.items("animations")[a], apath)
     channels = doc.field(anim, "channels", apath, list)
+    if not channels:
+        raise doc.error("gltf-animation", "the animation has no channels", apath + ("channels",))
     floats: dict[str, FloatTrack] = {}
     quats: dict[str, QuatTrack] = {}
     end = 0.0
@@ -828,6 +839,7 @@ def _primitive(doc: GltfFile, m: int, p: int, prim: dict) -> dict[str, np.ndarra
 
 
 def _build_skin(doc: GltfFile, layout: _Layout, scale: float) -> Skin:
+    doc._check_extensions(("KHR_draco_mesh_compression",))
     n = _skinned_node(doc)
     node = doc.node(n)
     mesh = doc.ref(node, "mesh", ("nodes", n), "meshes")
