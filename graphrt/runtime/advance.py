@@ -1,0 +1,183 @@
+"""Advance phase: move every active player (and sync group) forward in time.
+
+`advance_scope(st, scope, rows, start, passive)` advances the players of `scope` for
+the instances `rows` from offset `start` (per row, seconds into the update) to the end
+of the update, then recurses into the current state (and the live fade source) of each
+machine in the scope. Players of zero blend weight advance too — weights only prune
+the pose phase. Events the players raise (END, markers, clip events) are appended to
+the update's `EventLog` at their exact offsets; `passive` rows (a fade's outgoing
+side) still reach the host but fire no transitions.
+
+`reset_scope` restarts a scope's players when its state is entered (and enters nested
+machines), see `graphrt.runtime.machines.enter_state`.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from . import players
+from .events import PASSIVE, PENDING, PLAYER
+from .schedule import BlendOp, BlendspaceOp, CombineOp, PlayerOp
+from .state import Env, RuntimeState, values
+
+
+def advance_scope(st: RuntimeState, scope_id: int, rows: np.ndarray, start: np.ndarray,
+                  passive: np.ndarray) -> None:
+    if rows.shape[0] == 0:
+        return
+    scope = st.graph.scopes[scope_id]
+    env = Env(st, rows, scope.machine, offset=start)
+    synced = set()
+    for gid in scope.syncs:
+        _advance_sync(st, gid, rows, start, passive, env)
+        synced.update(st.graph.syncs[gid].players)
+    for pid in scope.players:
+        if pid in synced:
+            continue
+        _advance_player(st, pid, rows, start, passive, _player_rate(st.graph.players[pid], env, rows.shape[0]))
+    for mid in scope.machines:
+        advance_machine(st, mid, rows, start, passive)
+
+
+def advance_machine(st: RuntimeState, mid: int, rows: np.ndarray, start: np.ndarray,
+                    passive: np.ndarray) -> None:
+    """Advance the current state of machine `mid` (and its live fade source, passively)."""
+    mach = st.graph.machines[mid]
+    cur = st.cur[mid, rows]
+    for s in np.unique(cur):
+        sel = cur == s
+        advance_scope(st, mach.states[int(s)].body, rows[sel], start[sel], passive[sel])
+    src = st.src[mid, rows]
+    if (src >= 0).any():
+        for s in np.unique(src[src >= 0]):
+            sel = src == s
+            advance_scope(st, mach.states[int(s)].body, rows[sel], start[sel],
+                          np.ones(int(sel.sum()), dtype=bool))
+
+
+def _advance_player(st: RuntimeState, pid: int, rows: np.ndarray, start: np.ndarray,
+                    passive: np.ndarray, rate: np.ndarray) -> None:
+    g = st.graph
+    p = g.players[pid]
+    clip = g.clips[p.clip]
+    state = players.PlayerState(st.p_loops[pid, rows], st.p_time[pid, rows], st.p_done[pid, rows])
+    res = players.advance(state, rate, st.dt - start, clip.duration, p.end,
+                          markers=clip.marker_times if clip.marker_times.size else None)
+    new = res.state
+    st.p_time[pid, rows] = new.phase
+    st.p_loops[pid, rows] = new.loops
+    st.p_done[pid, rows] = new.stopped
+    st.p_rate[pid, rows] = rate
+    st.p_at[pid, rows] = st.dt
+    hits = res.markers
+    if len(hits):
+        r = hits.instance
+        st.log.add(rows[r], start[r] + hits.offset, clip.marker_events[hits.marker], scope=p.scope,
+                   kind=PLAYER, source=pid, status=np.where(passive[r], PASSIVE, PENDING))
+    if p.end == "event":
+        r = np.flatnonzero(res.ended)
+        if r.size:
+            st.log.add(rows[r], start[r] + res.end_offset[r], p.end_event, scope=p.scope, kind=PLAYER,
+                       source=pid, status=np.where(passive[r], PASSIVE, PENDING))
+
+
+def _advance_sync(st: RuntimeState, gid: int, rows: np.ndarray, start: np.ndarray,
+                  passive: np.ndarray, env: Env) -> None:
+    """Phase-lock a sync group: each member plays at rᵢ = rate·dᵢ·Σ ŵⱼ/dⱼ
+    (`graphrt.runtime.sync`), the lecture's formulas for two players; the group rate
+    is the weight-blended rate of the members (1 unless they say otherwise)."""
+    g = st.graph
+    grp = g.syncs[gid]
+    n = rows.shape[0]
+    w = sync_weights(st, gid, env, n)
+    rates = np.stack([_player_rate(g.players[pid], env, n) for pid in grp.players], axis=1)
+    total = w.sum(axis=1)
+    rate = np.where(total > 0, (w * rates).sum(axis=1) / np.where(total > 0, total, 1.0), rates[:, 0])
+    w = np.where(total[:, None] > 0, w, 1.0)
+    member_rates = g.sync_tables[gid].rates(w, rate)
+    for k, pid in enumerate(grp.players):
+        _advance_player(st, pid, rows, start, passive, member_rates[:, k])
+
+
+def _player_rate(p, env: Env, n: int) -> np.ndarray:
+    rate = values(p.rate, env, n)
+    if not p.paused.is_const or p.paused.const:
+        rate = np.where(values(p.paused, env, n) != 0, 0.0, rate)
+    return rate
+
+
+def sync_weights(st: RuntimeState, gid: int, env: Env, n: int) -> np.ndarray:
+    """(n, members) blend weights of a sync group's players under its driver node."""
+    g = st.graph
+    grp = g.syncs[gid]
+    k = len(grp.players)
+    if grp.driver < 0:
+        return np.ones((n, k))
+    scope = g.scopes[grp.scope]
+    cache: dict[int, list[np.ndarray]] = {}
+    out = np.ones((n, k))
+    for m, path in enumerate(grp.paths):
+        for op_i, pos in path:
+            if op_i not in cache:
+                cache[op_i] = input_coefficients(scope.ops[op_i], env, n)
+            out[:, m] *= cache[op_i][pos]
+    return out
+
+
+def input_coefficients(op, env: Env, n: int) -> list[np.ndarray]:
+    """Real blend weight of each pose input of `op` (n,) — additive inputs count 0 for
+    sync and 1 for pruning is decided by the caller (`evaluate`)."""
+    k = op.kind
+    if k == "dissolve":
+        t = np.clip(values(op.factors[0], env, n), 0.0, 1.0)
+        return [1.0 - t, t]
+    if k == "bilinear":
+        s = np.clip(values(op.factors[0], env, n), 0.0, 1.0)
+        t = np.clip(values(op.factors[1], env, n), 0.0, 1.0)
+        return [(1 - s) * (1 - t), s * (1 - t), (1 - s) * t, s * t]
+    if k == "trilinear":
+        s, t, u = (np.clip(values(f, env, n), 0.0, 1.0) for f in op.factors)
+        out = []
+        for c in range(8):
+            a = s if c & 1 else 1 - s
+            b = t if c & 2 else 1 - t
+            d = u if c & 4 else 1 - u
+            out.append(a * b * d)
+        return out
+    if k == "blendspace":
+        w = blendspace_weights(op, env, n)
+        return [w[:, i] for i in range(w.shape[1])]
+    if k == "combine":
+        return [np.ones(n)] * len(op.inputs)
+    ones = np.ones(n)
+    return [ones] + [np.zeros(n)] * (len(op.inputs) - 1)
+
+
+def blendspace_weights(op: BlendspaceOp, env: Env, n: int) -> np.ndarray:
+    """(n, samples) weights of a blendspace at its axes' values."""
+    coords = np.stack([values(a, env, n) for a in op.axes], axis=1)
+    return op.space.weights(coords)
+
+
+def reset_players(st: RuntimeState, scope_id: int, rows: np.ndarray, offset: np.ndarray,
+                  phase: np.ndarray | None) -> None:
+    """Restart the players and sync groups of one scope (not nested machines) for `rows`
+    at `offset`: at their `start` time, or at normalised `phase` (a synced transition)."""
+    g = st.graph
+    scope = g.scopes[scope_id]
+    for gid in scope.syncs:
+        st.g_phase[gid, rows] = 0.0 if phase is None else phase
+    for pid in scope.players:
+        p = g.players[pid]
+        clip = g.clips[p.clip]
+        d = clip.duration
+        if (phase is not None or p.sync >= 0) and d > 0:
+            # Synced players start in phase with their group (phase 0: at the sync offset).
+            t = np.mod(clip.sync_offset + (0.0 if phase is None else phase) * d, d)
+        else:
+            t = min(max(p.start, 0.0), max(d, 0.0))
+        st.p_time[pid, rows] = t
+        st.p_loops[pid, rows] = 0
+        st.p_done[pid, rows] = False
+        st.p_rate[pid, rows] = 0.0
+        st.p_at[pid, rows] = offset

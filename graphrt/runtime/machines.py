@@ -1,0 +1,462 @@
+"""State machines at run time: events, conditions, transitions, fades — per instance,
+in batches.
+
+Each machine's current state is an int array over the instances (`RuntimeState.cur`);
+everything below works on index arrays of instances grouped by state or by
+transition, never on one instance at a time.
+
+One update (driven by `InstanceSet.update`):
+
+1. `start_conditions`: `when` transitions are checked at the start of the update
+   (outer machines first), with `time_in_state` and `phase` as they stand.
+2. `advance.advance_scope(root)`: every live player advances over the whole update,
+   appending its END / marker / clip events at their exact offsets to the `EventLog`
+   (where the host's `send()` rows and the previous update's mover events already wait).
+3. `process_events`: rounds over the pending rows in (instance, time, sequence) order.
+   Each round finds, per instance, the first row that fires a transition and fires it
+   at that row's offset T (`fire`): the source's `on_exit` and the target's `on_enter`
+   run at once, events the left state raised after T are dropped (or, when it keeps
+   playing as a fade's source, kept for the host only), the target's players restart at
+   T, its `when` transitions are checked again at T, and its players advance over the
+   rest of the update — so time carries over and END chains do not depend on the frame
+   rate. Rows before the firing one fired nothing; later rows wait for the next round.
+4. `end_of_update`: time in state, fade progress, event counters.
+
+Delivery: a row raised in scope X (a player's scope, or the root for host, action and
+mover events) is offered to the live machines inside X (deepest first), then to the
+machines enclosing X, innermost first; the first machine with a matching transition
+from its current state takes it (local transitions before global ones, then document
+order; a transition with `on` and `when` matches only when its condition holds).
+Host-level rows are offered to every top-level machine tree separately. A machine that
+already made `MAX_TRANSITIONS` transitions in this update defers the row: it is traced
+and sent again at the start of the next update.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .advance import advance_scope, reset_players
+from .events import ACTION, DEFERRED, DONE, DROPPED, ENTER, EXIT, PASSIVE, PENDING, PLAYER
+from .schedule import Action, Machine, Scope
+from .state import MAX_TRANSITIONS, NO_SOURCE, SNAPSHOT, Env, RuntimeState, state_phase, values
+from .trace import CAUSE_CONDITION, CAUSE_DEFERRED, CAUSE_EVENT, CAUSE_PLAY
+
+FINAL = 7   # log row kind: END sent by a state whose nested machine reached a final state
+_CURVES = {"linear": 0, "smoothstep": 1}
+_MAX_ROUNDS = 10_000
+
+
+@dataclass(frozen=True, eq=False)
+class Delivery:
+    """Static routing tables of a compiled graph (built once per graph).
+
+    `order`: machines in delivery order (deepest first, then document order);
+    `down[X, m]`: machine m takes rows raised in scope X (inside X or enclosing X);
+    `up[X, m]`: m encloses X (rows from a finished nested machine go up only);
+    `subtree[X, Y]`: scope Y is X or below it; `children[(m, s)]`: machines whose
+    innermost enclosing state is state s of machine m; `trees`: number of top-level
+    machine trees."""
+
+    order: tuple[int, ...]
+    down: np.ndarray
+    up: np.ndarray
+    subtree: np.ndarray
+    children: dict
+    trees: int
+    by_depth: tuple[int, ...]
+
+
+def build_delivery(scopes: tuple[Scope, ...], machines: tuple[Machine, ...]) -> Delivery:
+    S, Mn = len(scopes), len(machines)
+    subtree = np.zeros((S, S), dtype=bool)
+    for y in range(S):
+        x = y
+        while x >= 0:
+            subtree[x, y] = True
+            x = scopes[x].parent
+    # Scopes enclosed by machine m: the bodies of its states and everything below them.
+    enclosed = np.zeros((Mn, S), dtype=bool)
+    for mc in machines:
+        for st in mc.states:
+            enclosed[mc.index] |= subtree[st.body]
+    inside = np.zeros((S, Mn), dtype=bool)
+    for mc in machines:
+        inside[:, mc.index] = subtree[:, mc.scope]
+    up = enclosed.T.copy()
+    down = inside | up
+    order = tuple(sorted(range(Mn), key=lambda i: (-machines[i].depth, i)))
+    by_depth = tuple(sorted(range(Mn), key=lambda i: (machines[i].depth, i)))
+    children: dict[tuple[int, int], list[int]] = {}
+    for mc in machines:
+        if mc.ancestors:
+            children.setdefault(mc.ancestors[-1], []).append(mc.index)
+    trees = len({mc.tree for mc in machines})
+    return Delivery(order, down, up, subtree, {k: tuple(v) for k, v in children.items()}, trees, by_depth)
+
+
+# -- host-level rows ------------------------------------------------------------------------
+
+def add_broadcast(st: RuntimeState, inst: np.ndarray, time, event: int, kind: int, source: int = -1) -> None:
+    """Rows offered to every machine tree (host sends, actions, mover events)."""
+    trees = st.graph.delivery.trees
+    if trees <= 1:
+        st.log.add(inst, time, event, scope=0, kind=kind, source=source)
+    else:
+        for t in range(trees):
+            st.log.add(inst, time, event, scope=0, kind=kind, source=source, tree=t)
+
+
+# -- one update -----------------------------------------------------------------------------
+
+def begin_update(st: RuntimeState) -> None:
+    st.count_tr[...] = 0
+    np.negative(st.tis, out=st.enter_off)
+    st.deferred_noted = np.zeros_like(st.count_tr, dtype=bool)
+
+
+def start_conditions(st: RuntimeState) -> None:
+    for mid in st.graph.delivery.by_depth:
+        rows = st.machine_live_rows(mid)
+        if rows.size:
+            check_conditions(st, mid, rows, np.zeros(rows.shape[0]))
+
+
+def process_events(st: RuntimeState) -> None:
+    log = st.log
+    for _ in range(_MAX_ROUNDS):
+        pend = np.flatnonzero(log.col("status") == PENDING)
+        if pend.size == 0:
+            return
+        inst = log.cols["inst"][pend]
+        order = np.lexsort((pend, log.cols["time"][pend], inst))
+        rows = pend[order]
+        inst = inst[order]
+        res_m, res_t, deferred = resolve(st, rows)
+        firing = (res_t >= 0) & ~deferred
+        c = np.cumsum(firing)
+        start = np.empty(rows.shape[0], dtype=bool)
+        start[0] = True
+        start[1:] = inst[1:] != inst[:-1]
+        before = c - firing
+        base = np.maximum.accumulate(np.where(start, before, 0))
+        done = (before - base) == 0
+        log.cols["status"][rows[done]] = DONE
+        d = done & deferred
+        if d.any():
+            _defer(st, rows[d], res_m[d], res_t[d])
+        fire_now = done & firing
+        if not fire_now.any():
+            return
+        fr = rows[fire_now]
+        fm, ft = res_m[fire_now], res_t[fire_now]
+        for mid in np.unique(fm):
+            sel = fm == mid
+            r = fr[sel]
+            I = log.cols["inst"][r]
+            T = log.cols["time"][r]
+            fire(st, int(mid), I, ft[sel], T, CAUSE_EVENT, log.cols["event"][r].copy())
+            advance_current(st, int(mid), I, T)
+    raise RuntimeError("state machines did not settle (event loop round limit)")
+
+
+def end_of_update(st: RuntimeState) -> None:
+    dt = st.dt
+    np.subtract(dt, st.enter_off, out=st.tis)
+    for mc in st.graph.machines:
+        if not mc.has_fades:
+            continue
+        src = st.src[mc.index]
+        fading = src != NO_SOURCE
+        if fading.any():
+            st.fade_el[mc.index, fading] += dt
+            over = fading & (st.fade_el[mc.index] >= st.fade_dur[mc.index])
+            src[over] = NO_SOURCE
+    log = st.log
+    if log.size:
+        ok = (log.col("status") != DROPPED) & (log.col("event") >= 0) & (log.col("tree") <= 0)
+        np.add.at(st.event_counts, (log.col("event")[ok], log.col("inst")[ok]), 1)
+
+
+def advance_current(st: RuntimeState, mid: int, inst: np.ndarray, T: np.ndarray) -> None:
+    """Advance machine `mid`'s (new) current state for `inst` from offsets T to the end."""
+    mach = st.graph.machines[mid]
+    cur = st.cur[mid, inst]
+    for s in np.unique(cur):
+        sel = cur == s
+        advance_scope(st, mach.states[int(s)].body, inst[sel], T[sel], np.zeros(int(sel.sum()), dtype=bool))
+
+
+# -- finding transitions -------------------------------------------------------------------------
+
+def resolve(st: RuntimeState, rows: np.ndarray):
+    """For log rows: (machine, transition, deferred) of the transition each would fire."""
+    g = st.graph
+    D = g.delivery
+    c = st.log.cols
+    inst, ev, scope = c["inst"][rows], c["event"][rows], c["scope"][rows]
+    kind, tree, time = c["kind"][rows], c["tree"][rows], c["time"][rows]
+    k = rows.shape[0]
+    res_m = np.full(k, -1, dtype=np.int64)
+    res_t = np.full(k, -1, dtype=np.int64)
+    deferred = np.zeros(k, dtype=bool)
+    up_only = kind == FINAL
+    for mid in D.order:
+        mach = g.machines[mid]
+        ok = res_m < 0
+        ok &= np.where(up_only, D.up[scope, mid], D.down[scope, mid])
+        ok &= (tree < 0) | (tree == mach.tree)
+        cand = np.flatnonzero(ok)
+        if cand.size == 0:
+            continue
+        cand = cand[st.machine_live(mid, inst[cand])]
+        if cand.size == 0:
+            continue
+        tr = event_transition(st, mid, inst[cand], ev[cand], time[cand])
+        took = tr >= 0
+        if not took.any():
+            continue
+        cand, tr = cand[took], tr[took]
+        res_m[cand] = mid
+        res_t[cand] = tr
+        deferred[cand] = st.count_tr[mid, inst[cand]] >= MAX_TRANSITIONS
+    return res_m, res_t, deferred
+
+
+def event_transition(st: RuntimeState, mid: int, inst: np.ndarray, ev: np.ndarray, time: np.ndarray) -> np.ndarray:
+    """First matching transition for event `ev` from each instance's current state, -1 none."""
+    mach = st.graph.machines[mid]
+    table = mach.on_event
+    cur = st.cur[mid, inst]
+    out = np.full(inst.shape[0], -1, dtype=np.int64)
+    for rank in range(table.shape[2]):
+        cand = table[cur, ev, rank]
+        sel = (out < 0) & (cand >= 0)
+        if not sel.any():
+            break
+        _accept(st, mid, cand, sel, inst, time, out)
+    return out
+
+
+def when_transition(st: RuntimeState, mid: int, inst: np.ndarray, T: np.ndarray) -> np.ndarray:
+    mach = st.graph.machines[mid]
+    table = mach.on_when
+    cur = st.cur[mid, inst]
+    out = np.full(inst.shape[0], -1, dtype=np.int64)
+    for rank in range(table.shape[1]):
+        cand = table[cur, rank]
+        sel = (out < 0) & (cand >= 0)
+        if not sel.any():
+            break
+        _accept(st, mid, cand, sel, inst, T, out)
+    return out
+
+
+def _accept(st, mid, cand, sel, inst, time, out) -> None:
+    """Set out[r] = cand[r] on selected rows whose transition's condition holds."""
+    mach = st.graph.machines[mid]
+    for t in np.unique(cand[sel]):
+        r = np.flatnonzero(sel & (cand == t))
+        tr = mach.transitions[int(t)]
+        if tr.when is None:
+            out[r] = t
+        else:
+            env = Env(st, inst[r], mid, offset=time[r])
+            ok = values(tr.when, env, r.shape[0]) != 0
+            out[r[ok]] = t
+
+
+def check_conditions(st: RuntimeState, mid: int, inst: np.ndarray, T: np.ndarray) -> None:
+    """Fire the first true `when` transition of each instance's current state (at T)."""
+    mach = st.graph.machines[mid]
+    if mach.on_when.size == 0 or (mach.on_when < 0).all():
+        return
+    tr = when_transition(st, mid, inst, T)
+    fire_rows = tr >= 0
+    if not fire_rows.any():
+        return
+    limit = fire_rows & (st.count_tr[mid, inst] >= MAX_TRANSITIONS)
+    if limit.any():
+        new = limit & ~st.deferred_noted[mid, inst]
+        if new.any():
+            i = inst[new]
+            st.deferred_noted[mid, i] = True
+            targets = np.array([mach.transitions[int(x)].target for x in tr[new]])
+            st.trace.add(i, st.t0 + T[new], mid, st.cur[mid, i], targets, tr[new], CAUSE_DEFERRED)
+        fire_rows &= ~limit
+    if fire_rows.any():
+        fire(st, mid, inst[fire_rows], tr[fire_rows], T[fire_rows], CAUSE_CONDITION, -1)
+
+
+def _defer(st: RuntimeState, rows: np.ndarray, mids: np.ndarray, trs: np.ndarray) -> None:
+    """Rows a machine at its transition limit could not take: trace, resend next update."""
+    c = st.log.cols
+    for r, mid, t in zip(rows, mids, trs):
+        mach = st.graph.machines[int(mid)]
+        i = c["inst"][r]
+        st.trace.add(i, st.t0 + c["time"][r], int(mid), st.cur[mid, i], mach.transitions[int(t)].target,
+                     int(t), CAUSE_DEFERRED, c["event"][r])
+        st.deferred_rows.append((int(c["event"][r]), int(i), int(c["scope"][r]), int(c["kind"][r]),
+                                 int(c["tree"][r])))
+
+
+# -- firing ------------------------------------------------------------------------------
+
+def fire(st: RuntimeState, mid: int, inst: np.ndarray, trs: np.ndarray, T: np.ndarray, cause: int,
+         event) -> None:
+    """Fire transitions `trs` (indices into the machine's transitions) at offsets T, then
+    check the new states' conditions at T (which may fire more, up to the limit)."""
+    mach = st.graph.machines[mid]
+    event = np.broadcast_to(np.asarray(event), inst.shape)
+    for t in np.unique(trs):
+        sel = trs == t
+        I, TT = inst[sel], T[sel]
+        tr = mach.transitions[int(t)]
+        old = st.cur[mid, I].copy()
+        st.trace.add(I, st.t0 + TT, mid, old, tr.target, int(t), cause, event[sel])
+        st.count_tr[mid, I] += 1
+        phase = state_phase(st, mid, I, TT) if tr.sync else None
+        switch(st, mid, I, TT, tr.target, tr.fade, tr.curve, phase)
+    settle(st, mid, inst, T)
+
+
+def settle(st: RuntimeState, mid: int, inst: np.ndarray, T: np.ndarray) -> None:
+    """Conditions after a transition: the machine's own, then its nested machines'."""
+    check_conditions(st, mid, inst, T)
+    mach = st.graph.machines[mid]
+    cur = st.cur[mid, inst]
+    for s in np.unique(cur):
+        for child in st.graph.delivery.children.get((mid, int(s)), ()):
+            sel = cur == s
+            check_conditions(st, child, inst[sel], T[sel])
+
+
+def switch(st: RuntimeState, mid: int, I: np.ndarray, T: np.ndarray, target: int, fade: float,
+           curve: str, phase: np.ndarray | None) -> None:
+    """Leave the current state and enter `target` at T for instances I (no trace)."""
+    g = st.graph
+    mach = g.machines[mid]
+    D = g.delivery
+    old = st.cur[mid, I].copy()
+    prev_src = st.src[mid, I].copy()
+    for s in np.unique(old):
+        sel = old == s
+        exit_state(st, mid, I[sel], T[sel], int(s))
+    if fade > 0:
+        interrupt = (prev_src != NO_SOURCE) | (old == target)
+        new_src = np.where(interrupt, SNAPSHOT, old).astype(np.int32)
+        if interrupt.any():
+            r = I[interrupt]
+            valid = st.out_valid[mid, r]
+            st.snap_f[mid][r[valid]] = st.last_f[mid][r[valid]]
+            st.snap_q[mid][r[valid]] = st.last_q[mid][r[valid]]
+            # No pose shown yet for this machine on these instances: nothing to fade from.
+            ni = np.flatnonzero(interrupt)
+            new_src[ni[~valid]] = NO_SOURCE
+        st.src[mid, I] = new_src
+        st.fade_el[mid, I] = -T
+        st.fade_dur[mid, I] = fade
+        st.fade_curve[mid, I] = _CURVES.get(curve, 0)
+        live = new_src >= 0
+    else:
+        st.src[mid, I] = NO_SOURCE
+        live = np.zeros(I.shape[0], dtype=bool)
+    # Events the left state raised after T: host-only while it plays on, else dropped.
+    for s in np.unique(old):
+        sel = old == s
+        body = mach.states[int(s)].body
+        _flag(st, I[sel & live], T[sel & live], body, PASSIVE)
+        _flag(st, I[sel & ~live], T[sel & ~live], body, DROPPED)
+    ps = prev_src >= 0
+    if ps.any():
+        for s in np.unique(prev_src[ps]):
+            sel = prev_src == s
+            _flag(st, I[sel], T[sel], mach.states[int(s)].body, DROPPED)
+    enter_state(st, mid, I, T, np.full(I.shape[0], target), phase)
+
+
+def _flag(st: RuntimeState, I: np.ndarray, T: np.ndarray, body: int, status: int) -> None:
+    """Set `status` on still-open rows of instances I raised in scope `body` (or below)
+    at or after their T."""
+    log = st.log
+    if I.size == 0 or log.size == 0:
+        return
+    tmap = np.full(st.count, np.inf)
+    tmap[I] = T
+    c = log.cols
+    n = log.size
+    inst = c["inst"][:n]
+    sub = st.graph.delivery.subtree[body]
+    sel = sub[c["scope"][:n]] & (c["time"][:n] >= tmap[inst])
+    status_col = c["status"][:n]
+    sel &= (status_col == PENDING) | (status_col == PASSIVE)
+    if status == PASSIVE:
+        sel &= status_col == PENDING
+    status_col[sel] = status
+
+
+def exit_state(st: RuntimeState, mid: int, I: np.ndarray, T: np.ndarray, s: int) -> None:
+    """Leave state s: nested machines' states first (innermost first), then on_exit."""
+    g = st.graph
+    for child in g.delivery.children.get((mid, s), ()):
+        cur = st.cur[child, I]
+        for cs in np.unique(cur):
+            sel = cur == cs
+            exit_state(st, child, I[sel], T[sel], int(cs))
+        st.src[child, I] = NO_SOURCE
+    state = g.machines[mid].states[s]
+    if state.on_exit is not None:
+        run_action(st, mid, state.on_exit, I, T)
+    st.log.add(I, T, -1, scope=0, kind=EXIT, source=mid, state=s, status=DONE)
+
+
+def enter_state(st: RuntimeState, mid: int, I: np.ndarray, T: np.ndarray, targets: np.ndarray,
+                phase: np.ndarray | None) -> None:
+    """Enter `targets` (per instance) at T: on_enter, restart players, enter nested machines."""
+    g = st.graph
+    mach = g.machines[mid]
+    for s in np.unique(targets):
+        sel = targets == s
+        J, TJ = I[sel], T[sel]
+        state = mach.states[int(s)]
+        st.cur[mid, J] = s
+        st.enter_off[mid, J] = TJ
+        st.log.add(J, TJ, -1, scope=0, kind=ENTER, source=mid, state=int(s), status=DONE)
+        if state.on_enter is not None:
+            run_action(st, mid, state.on_enter, J, TJ)
+        reset_players(st, state.body, J, TJ, None if phase is None else phase[sel])
+        for child in g.delivery.children.get((mid, int(s)), ()):
+            cm = g.machines[child]
+            st.src[child, J] = NO_SOURCE
+            inner = st.cur[child, J] if state.history else np.full(J.shape[0], cm.initial)
+            enter_state(st, child, J, TJ, inner, None)
+        if state.final and mach.ancestors:
+            st.log.add(J, TJ, g.event_index["END"], scope=mach.scope, kind=FINAL, source=mid)
+
+
+def run_action(st: RuntimeState, mid: int, action: Action, I: np.ndarray, T: np.ndarray) -> None:
+    """on_enter / on_exit: set parameters (clamped to their range), send events, launch."""
+    g = st.graph
+    if action.sets:
+        for pi, expr in action.sets:
+            v = values(expr, Env(st, I, mid, offset=T), I.shape[0])
+            p = g.parameters
+            st.params[pi, I] = np.clip(v, p.minimum[pi], p.maximum[pi])
+    for e in action.sends:
+        add_broadcast(st, I, T, e, ACTION, mid)
+    if action.launch is not None:
+        v = values(action.launch, Env(st, I, mid, offset=T), I.shape[0])
+        st.launch(I, v)
+
+
+# -- from code ---------------------------------------------------------------------------
+
+def play(st: RuntimeState, mid: int, target: int, fade: float, I: np.ndarray, curve: str = "linear") -> None:
+    """Force `target` on instances I now (takes effect from the next update's start)."""
+    if I.size == 0:
+        return
+    T = np.zeros(I.shape[0])
+    old = st.cur[mid, I].copy()
+    st.trace.add(I, st.time, mid, old, target, -1, CAUSE_PLAY)
+    switch(st, mid, I, T, target, fade, curve, None)
