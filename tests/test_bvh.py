@@ -298,6 +298,14 @@ def test_bad_small_files(tmp_path, edit, code, line):
         assert diag.line == line, diag.format()
 
 
+def test_end_site_names_stay_unique(tmp_path):
+    text = SMALL.replace("JOINT Chest", "JOINT Hips_end").replace("    End Site", "    End Site", 1)
+    text = text.replace("  }\n}\nMOTION", "  }\n  End Site\n  {\n    OFFSET 0 0 1\n  }\n}\nMOTION")
+    rig = bvh.load_rig(write(tmp_path, text))
+    assert rig.joint_names == ["Hips", "Hips_end", "Hips_end_end", "Hips_end_end_end"]
+    assert [j.parent for j in rig.joints] == [-1, 0, 1, 0]
+
+
 def test_unknown_option_and_missing_file(tmp_path):
     with pytest.raises(TypeError, match="quaternion"):
         bvh.load_rig(write(tmp_path, SMALL), quaternion=True)

@@ -30,6 +30,7 @@ unknown keyword or channel), ``bvh-count`` (channel or frame counts), ``bvh-numb
 """
 from __future__ import annotations
 
+import dataclasses
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -295,11 +296,27 @@ def _report_bad_value(src: _Lines, rows: list[tuple[int, str]], split: list[list
     raise src.error("bad frame values", rows[0][0])  # pragma: no cover - unreachable
 
 
+def _unique_end_sites(joints: list[BvhJoint]) -> list[BvhJoint]:
+    """End Site names (`<parent>_end`) made unique against every other joint name."""
+    taken = {j.name for j in joints if not j.end_site}
+    out = []
+    for j in joints:
+        if j.end_site:
+            name = j.name
+            while name in taken:
+                name += "_end"
+            taken.add(name)
+            j = dataclasses.replace(j, name=name)
+        out.append(j)
+    return out
+
+
 def read(path: str | Path, motion: bool = True) -> BvhFile:
     """Parse a BVH file (the hierarchy only with `motion=False`). Raises FormatError."""
     path = Path(path)
     src = _Lines(str(path), _read_text(path))
     joints, num_channels = _parse_hierarchy(src)
+    joints = _unique_end_sites(joints)
     frame_time, frames = (0.0, None)
     if motion:
         frame_time, frames = _parse_motion(src, num_channels)
