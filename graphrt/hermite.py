@@ -103,6 +103,14 @@ class _Channel:
                    offset_out=delta if eout is Extrapolation.CYCLE_OFFSET and k > 1 else 0.0)
 
     @property
+    def first(self) -> float:
+        return float(self.times[0])
+
+    @property
+    def last(self) -> float:
+        return float(self.times[-1])
+
+    @property
     def is_flat(self) -> bool:
         """Constant everywhere: every key the same value and every slope 0."""
         return bool(np.all(self.values == self.values[0]) and not np.any(self.tan_in)
@@ -111,102 +119,122 @@ class _Channel:
 
 @dataclass(frozen=True, eq=False)
 class _Group:
-    """Channels sharing one (in class, out class) pair. Arrays of shape (g,) per channel,
-    and flat per-key tables with a row of `stride` entries per channel."""
+    """Channels sharing one (in class, out class) pair.
+
+    Their distinct key-time sets ("key sets": authored clips key many channels at the
+    same times) carry everything that depends on time only — the extrapolated local
+    time, the segment and its parameter u — computed on (T, u) arrays. Per channel
+    remain four gathers of cubic coefficients and a Horner evaluation, done in place.
+
+    Segment k of a key set spans [t_k, t_{k+1}); its last key K−1 is a segment of its
+    own with u = 0 and constant value v_{K−1}. So every key, the last included, is hit
+    at u = 0 and its value is exact.
+
+    Key-set arrays have shape (u,) and flat tables a row of `stride` entries per key set;
+    channel arrays have shape (g,) and flat tables a row of `stride` entries per channel.
+    """
 
     class_in: int
     class_out: int
     columns: np.ndarray      # (g,) output columns
-    first: np.ndarray
+    keyset: np.ndarray       # (g,) key set of each channel
+    gather: bool             # key sets are not one per channel (nor one for all): gather columns
+    first: np.ndarray        # (u,) first / last key time of each key set
     last: np.ndarray
     span: np.ndarray
     safe_span: np.ndarray    # span, or 1 where it is 0
-    slope_in: np.ndarray
-    slope_out: np.ndarray
-    offset_in: np.ndarray
-    offset_out: np.ndarray
-    has_slopes: bool
-    has_offsets: bool
-    row: np.ndarray          # (g,) flat index of each channel's key 0
     steps: tuple[int, ...]   # binary-search steps, largest first
-    search: np.ndarray       # flat: key k of a channel for k <= K−2 (segment starts), +inf after
-    t0: np.ndarray           # flat, per segment start k: t_k
-    h: np.ndarray            # t_{k+1} − t_k
-    p0: np.ndarray           # v_k
-    p1: np.ndarray           # v_{k+1}
-    m0: np.ndarray           # h · out_k
-    m1: np.ndarray           # h · in_{k+1}
+    ks_row: np.ndarray       # (u,) flat index of each key set's key 0
+    search: np.ndarray       # flat per key set: t_0 … t_{K−1}, then +inf
+    seg_t0: np.ndarray       # flat per key set: segment start t_k
+    seg_inv: np.ndarray      # 1 / (t_{k+1} − t_k); 0 for the last key's segment
+    ch_row: np.ndarray       # (g,) flat index of each channel's segment 0
+    coef: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]   # flat per channel: c3, c2, c1, c0
+    ch_first: np.ndarray     # (g,) per channel, for linear continuation
+    ch_last: np.ndarray
+    slope_in: np.ndarray     # (g,) zero unless that side is linear
+    slope_out: np.ndarray
+    offset_in: np.ndarray    # (g,) zero unless that side is cycle_offset
+    offset_out: np.ndarray
 
     @classmethod
     def build(cls, class_in: int, class_out: int, columns: list[int], channels: list[_Channel]) -> "_Group":
-        segments = max(max(ch.times.shape[0] - 1, 1) for ch in channels)
-        stride = 1 << max(segments - 1, 0).bit_length()          # power of two >= segments
-        g = len(channels)
-        search = np.full((g, stride), np.inf)
-        tables = {name: np.zeros((g, stride)) for name in ("t0", "h", "p0", "p1", "m0", "m1")}
-        tables["h"][:] = 1.0
+        sets: dict[bytes, int] = {}
+        keyset = np.array([sets.setdefault(ch.times.tobytes(), len(sets)) for ch in channels], dtype=np.intp)
+        set_times: list[np.ndarray] = [np.empty(0)] * len(sets)
+        for ch, k in zip(channels, keyset):
+            set_times[k] = ch.times
+        stride = 1 << max(max(t.shape[0] for t in set_times) - 1, 0).bit_length()   # >= keys
+        u, g = len(set_times), len(channels)
+        search = np.full((u, stride), np.inf)
+        seg_t0 = np.zeros((u, stride))
+        seg_inv = np.zeros((u, stride))
+        for k, times in enumerate(set_times):
+            n = times.shape[0]
+            search[k, :n] = seg_t0[k, :n] = times
+            seg_inv[k, :n - 1] = 1.0 / np.diff(times)
+        coef = np.zeros((4, g, stride))
         for c, ch in enumerate(channels):
-            times, values, tin, tout = ch.times, ch.values, ch.tan_in, ch.tan_out
-            if times.shape[0] == 1:
-                # One flat segment [t0, t0 + 1]; time is clamped to t0, so u = 0.
-                times = np.array([times[0], times[0] + 1.0])
-                values = np.array([values[0], values[0]])
-                tin = tout = np.zeros(2)
-            s = times.shape[0] - 1
-            h = np.diff(times)
-            search[c, :s] = times[:-1]
-            tables["t0"][c, :s] = times[:-1]
-            tables["h"][c, :s] = h
-            tables["p0"][c, :s] = values[:-1]
-            tables["p1"][c, :s] = values[1:]
-            tables["m0"][c, :s] = h * tout[:-1]
-            tables["m1"][c, :s] = h * tin[1:]
-        first = np.array([ch.times[0] for ch in channels])
-        last = np.array([ch.times[-1] for ch in channels])
-        span = last - first
-
-        def per(attr: str) -> np.ndarray:
-            return np.array([getattr(ch, attr) for ch in channels])
-
+            coef[:, c, :ch.times.shape[0]] = _cubic_coefficients(ch)
+        set_first = np.array([t[0] for t in set_times])
+        set_last = np.array([t[-1] for t in set_times])
+        span = set_last - set_first
         steps = []
         step = stride // 2
         while step >= 1:
             steps.append(step)
             step //= 2
+
+        def per(attr: str) -> np.ndarray:
+            return np.array([getattr(ch, attr) for ch in channels])
+
         return cls(
             class_in=class_in, class_out=class_out, columns=np.asarray(columns, dtype=np.intp),
-            first=first, last=last, span=span, safe_span=np.where(span > 0, span, 1.0),
+            keyset=keyset, gather=not (u == g or u == 1),
+            first=set_first, last=set_last, span=span, safe_span=np.where(span > 0, span, 1.0),
+            steps=tuple(steps), ks_row=np.arange(u, dtype=np.intp) * stride,
+            search=search.reshape(-1), seg_t0=seg_t0.reshape(-1), seg_inv=seg_inv.reshape(-1),
+            ch_row=np.arange(g, dtype=np.intp) * stride,
+            coef=tuple(np.ascontiguousarray(c.reshape(-1)) for c in coef),
+            ch_first=per("first"), ch_last=per("last"),
             slope_in=per("slope_in"), slope_out=per("slope_out"),
             offset_in=per("offset_in"), offset_out=per("offset_out"),
-            has_slopes=any(ch.slope_in or ch.slope_out for ch in channels),
-            has_offsets=any(ch.offset_in or ch.offset_out for ch in channels),
-            row=np.arange(g, dtype=np.intp) * stride, steps=tuple(steps), search=search.reshape(-1),
-            **{name: table.reshape(-1) for name, table in tables.items()},
         )
 
     # -- sampling ------------------------------------------------------------------------
     def sample(self, t: np.ndarray) -> np.ndarray:
         """Values (T, g) at times t of shape (T, 1)."""
-        local, extra = self._local_time(t)
-        value = self._interpolate(local)
-        if extra is not None:
-            value += extra
+        local, before_periods, after_periods = self._local_time(t)
+        seg, u = self._segments(local)
+        if self.gather:          # key-set columns → channel columns (np.take keeps C order)
+            seg = np.take(seg, self.keyset, axis=1)
+            u = np.take(u, self.keyset, axis=1)
+        index = seg + self.ch_row
+        c3, c2, c1, c0 = self.coef
+        value = c3[index]
+        term = np.empty_like(value)
+        for c in (c2, c1, c0):                               # Horner: ((c3·u + c2)·u + c1)·u + c0
+            value *= u
+            np.take(c, index, out=term)
+            value += term
+        if before_periods is not None:                       # cycle_offset: whole periods of travel
+            for periods, offset in ((before_periods, self.offset_in), (after_periods, self.offset_out)):
+                if offset.any():
+                    np.multiply(np.take(periods, self.keyset, axis=1) if self.gather else periods, offset,
+                                out=term)
+                    value += term
+        if self.slope_in.any():                              # linear: continue along the end slopes
+            value += np.minimum(t - self.ch_first, 0.0) * self.slope_in
+        if self.slope_out.any():
+            value += np.maximum(t - self.ch_last, 0.0) * self.slope_out
         return value
 
-    def _local_time(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
-        """Each (time, channel) mapped into the channel's span, and the additive term of
-        linear continuation and cycle offsets (None when there is none)."""
+    def _local_time(self, t: np.ndarray):
+        """Each (time, key set) mapped into the key set's span (T, u), and for cyclic
+        groups the signed whole periods before / after the span (None otherwise)."""
         first, last = self.first, self.last
         if self.class_in == _CLAMP and self.class_out == _CLAMP:
-            local = np.clip(t, first, last)
-            if not self.has_slopes:
-                return local, None
-            extra = np.minimum(t - first, 0.0)
-            extra *= self.slope_in
-            after = np.maximum(t - last, 0.0)
-            after *= self.slope_out
-            extra += after
-            return local, extra
+            return np.clip(t, first, last), None, None
         d = t - first
         before = d < 0.0
         after = t > last
@@ -229,19 +257,12 @@ class _Group:
             np.copyto(local, np.broadcast_to(first, local.shape), where=before)
         if self.class_out == _CLAMP:
             np.copyto(local, np.broadcast_to(last, local.shape), where=after)
-        extra = None
-        if self.has_offsets:
-            extra = np.where(before, self.offset_in, self.offset_out) * periods
-        if self.has_slopes:
-            slopes = np.where(before, self.slope_in * d, 0.0) if self.class_in == _CLAMP else 0.0
-            if self.class_out == _CLAMP:
-                slopes = slopes + np.where(after, self.slope_out * (t - last), 0.0)
-            extra = slopes if extra is None else extra + slopes
-        return local, extra
+        return local, periods * before, periods * after
 
-    def _interpolate(self, local: np.ndarray) -> np.ndarray:
-        """Hermite values at `local` (T, g), every entry inside its channel's span."""
-        seg = np.broadcast_to(self.row, local.shape).copy()
+    def _segments(self, local: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Segment index (relative to its key set's row) and u in [0, 1) for `local` (T, u):
+        a branchless binary search, log2(K) steps of one gather and one compare."""
+        seg = np.broadcast_to(self.ks_row, local.shape).copy()
         if self.steps:
             probe = np.empty_like(seg)
             key = np.empty_like(local)
@@ -250,27 +271,28 @@ class _Group:
                 np.add(seg, step, out=probe)
                 np.take(self.search, probe, out=key)
                 np.less_equal(key, local, out=hit)
-                np.add(seg, step, out=seg, where=hit)
-        u = local - self.t0[seg]
-        u /= self.h[seg]
+                np.copyto(seg, probe, where=hit)
+        u = local - self.seg_t0[seg]
+        u *= self.seg_inv[seg]
         np.clip(u, 0.0, 1.0, out=u)
-        v = 1.0 - u
-        # Hermite basis in factored form: (1−w)·p0 + w·p1 + u·v²·m0 − u²·v·m1, w = u²(3 − 2u).
-        uv = u * v
-        w = 3.0 - 2.0 * u
-        w *= u
-        w *= u
-        out = self.p1[seg]
-        out *= w
-        np.subtract(1.0, w, out=w)
-        w *= self.p0[seg]
-        out += w
-        tan = self.m0[seg]
-        tan *= v
-        tan -= u * self.m1[seg]
-        tan *= uv
-        out += tan
-        return out
+        seg -= self.ks_row
+        return seg, u
+
+
+def _cubic_coefficients(ch: _Channel) -> np.ndarray:
+    """(4, K) coefficients c3, c2, c1, c0 of each key's segment in u: the Hermite curve
+    ``c3·u³ + c2·u² + c1·u + c0``; the last key's segment is the constant v_{K−1}."""
+    k = ch.times.shape[0]
+    out = np.zeros((4, k))
+    out[3] = ch.values
+    if k > 1:
+        h = np.diff(ch.times)
+        p0, p1 = ch.values[:-1], ch.values[1:]
+        m0, m1 = h * ch.tan_out[:-1], h * ch.tan_in[1:]
+        out[0, :-1] = 2.0 * (p0 - p1) + m0 + m1
+        out[1, :-1] = 3.0 * (p1 - p0) - 2.0 * m0 - m1
+        out[2, :-1] = m0
+    return out
 
 
 @dataclass(frozen=True, eq=False)

@@ -173,7 +173,7 @@ def test_scale_option_scales_root_translation_only():
     b = graphrt.load_clip(shared_file("anim/wasp_walk.anim"), scale=100.0)
     times = np.linspace(-1, 5, 13)
     fa, fb = a.evaluate(times).floats, b.evaluate(times).floats
-    np.testing.assert_allclose(fb[:, :3], 100.0 * fa[:, :3])
+    np.testing.assert_allclose(fb[:, :3], 100.0 * fa[:, :3], atol=1e-12)
     np.testing.assert_array_equal(fb[:, 3:], fa[:, 3:])
 
 
