@@ -74,6 +74,7 @@ class TextState:
 class TextMachine:
     name: str
     states: list[TextState]
+    file: str | None = None          # the text file, for diagnostics pointing at its states
 
     @property
     def initial(self) -> str:
@@ -192,7 +193,7 @@ def parse_text_machine(text: str, *, file: str | None = None, name: str = "machi
                                 message="no states: expected lines like `stand { JUMP_PRESS crouch }`"))
     if diags:
         raise GraphError(diags)
-    return TextMachine(name=name, states=states)
+    return TextMachine(name=name, states=states, file=file)
 
 
 def read_text_machine(path: str | os.PathLike) -> TextMachine:
@@ -237,7 +238,7 @@ def find_clips(machine: TextMachine, clip_dir: Path) -> dict[str, Path]:
         else:
             close = difflib.get_close_matches(f"{s.name}.anim", available, n=1)
             missing.append(Diagnostic(
-                code="convert-missing-clip", file=str(clip_dir), line=s.line, column=s.column,
+                code="convert-missing-clip", file=machine.file or str(clip_dir), line=s.line, column=s.column,
                 message=f"state '{s.name}' needs a clip file '{s.name}.anim' (or .bvh/.gltf/.glb) in {clip_dir}",
                 hint=f"did you mean '{close[0]}'?" if close else None))
     if missing:
@@ -349,5 +350,9 @@ def schema_reference(output: Path | None) -> str:
 
 
 def relative_ref(target: Path, output_dir: Path) -> str:
-    """`target` as written in a document stored in `output_dir` (POSIX separators)."""
-    return Path(os.path.relpath(target.resolve(), output_dir.resolve())).as_posix()
+    """`target` as written in a document stored in `output_dir` (POSIX separators):
+    relative, unless the two share no folder but the filesystem root (then absolute)."""
+    target, output_dir = target.resolve(), output_dir.resolve()
+    if os.path.commonpath([target, output_dir]) == target.anchor:
+        return target.as_posix()
+    return Path(os.path.relpath(target, output_dir)).as_posix()
