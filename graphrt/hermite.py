@@ -10,7 +10,10 @@ u = (t − t_k) / h is
 
     p(u) = (2u³ − 3u² + 1)·v_k + (u³ − 2u² + u)·h·out_k + (−2u³ + 3u²)·v_{k+1} + (u³ − u²)·h·in_{k+1}
 
-with slopes (value per second) resolved by the loader; it is exact at both keys.
+with slopes (value per second) resolved by the loader. It is evaluated as the cubic
+c3·u³ + c2·u² + c1·u + c0 of each segment, always at u in [0, 1) with the last key as a
+segment of its own, so the value at every key's time (the last included) is exactly that
+key's value.
 Strictly outside the span the channel's extrapolation applies (`extrap_in` before,
 `extrap_out` after), with d = t − t_0 and span = t_last − t_0:
 
@@ -31,10 +34,13 @@ How it is fast (this runs every frame with one time per character):
   scalar and costs no per-element selection; constant vs linear and cycle vs
   cycle_offset differ only by per-channel factors (slopes, offsets) that are 0 where
   unused;
-- the segment of every (time, channel) pair is found at once by a branchless binary
-  search over the group's keys, laid out per channel in power-of-two padded rows of one
-  flat table: log2(K) steps of one gather and one compare, no Python loop over times or
-  channels, and no per-call allocation beyond a few (T, g) arrays.
+- inside a group, channels keyed at the same times (authored clips key many channels
+  together) share one *key set*: the extrapolated local time, the segment and its u are
+  computed once per key set, on (T, u) arrays;
+- the segment of every (time, key set) pair is found at once by a branchless binary
+  search over the key sets' times, laid out in power-of-two padded rows of one flat
+  table: log2(K) steps of one gather and one compare; then per channel four coefficient
+  gathers and a Horner evaluation in place. No Python loop over times or channels.
 """
 from __future__ import annotations
 
@@ -45,7 +51,7 @@ import numpy as np
 
 from .clip import Extrapolation, FloatTrack
 
-__all__ = ["HermitePack", "hermite"]
+__all__ = ["HermitePack"]
 
 _CLAMP, _CYCLE, _BOUNCE = range(3)
 _CLASS = {
@@ -55,15 +61,6 @@ _CLASS = {
     Extrapolation.CYCLE_OFFSET: _CYCLE,
     Extrapolation.BOUNCE: _BOUNCE,
 }
-
-
-def hermite(p0, p1, m0, m1, u):
-    """The cubic Hermite curve at u in [0, 1] between values p0, p1 with end slopes m0, m1
-    already multiplied by the segment length. Exact at u = 0 and u = 1."""
-    u2 = u * u
-    u3 = u2 * u
-    return ((2.0 * u3 - 3.0 * u2 + 1.0) * p0 + (u3 - 2.0 * u2 + u) * m0
-            + (3.0 * u2 - 2.0 * u3) * p1 + (u3 - u2) * m1)
 
 
 @dataclass(frozen=True)
