@@ -5,7 +5,8 @@
 # - JUMP_PRESS enters a nested air machine (takeoff -> float -> land), which launches
 #   the mover; reaching its final state makes the air state send END, back to ground;
 # - HIT from anywhere (a global transition, also from inside the air machine: the
-#   event bubbles up from the nested machine) plays the flinch; DIE falls down dead.
+#   event bubbles up from the nested machine) plays the flinch; DIE falls down dead
+#   (a final state whose on_enter sets speed to 0, so the mover stops).
 #   graphrt run graphs/character.yaml --set speed=1.4 --event 1:JUMP_PRESS --event 3:HIT --duration 5 --trace
 graphrt: 1
 name: character
@@ -63,7 +64,7 @@ machines:
       ground: {graph: locomotion}
       air: {machine: air}
       hit: {clip: hit, end: event}
-      dead: {clip: dead, end: hold, final: true}
+      dead: {clip: dead, end: hold, final: true, on_enter: {set: {speed: 0.0}}}
     transitions:
       - {from: ground, on: JUMP_PRESS, to: air, fade: 0.1}
       - {from: air, on: END, to: ground, fade: 0.2}
@@ -82,6 +83,7 @@ machines:
       - {from: float, on: NEAR_GROUND, to: land}
       - {from: land, on: END, to: landed}
 mover:
+  speed: speed          # the wanted speed (= the blend space's blended clip velocity on the ground, and kept in the air)
   turn_rate: turn
   acceleration: 4.0
   deceleration: 6.0

@@ -150,7 +150,8 @@ def record_run(graph: Any, *, duration: float, fps: float = 60.0, sets: Mapping[
     dt = 1.0 / fps
     frames = int(round(duration * fps))
     pending = sorted(events, key=lambda e: e[0])
-    machines = list(getattr(graph, "machine_index", {}) or {})
+    # top-level machines only: their state paths already name the nested states ("air/float")
+    machines = [p for p in (getattr(graph, "machine_index", {}) or {}) if "/" not in p]
     param_names = [n for n in getattr(graph.parameters, "names", ())]
     rec = RunRecord(np.zeros(frames), {n: np.zeros(frames) for n in param_names},
                     {m: [] for m in machines}, np.zeros((frames, 3)), [])
@@ -176,21 +177,14 @@ def record_run(graph: Any, *, duration: float, fps: float = 60.0, sets: Mapping[
 
 
 def _frame_events(frame: Any) -> list[str]:
-    """Event names of instance 0 in this frame, whatever shape the runtime reports."""
+    """Event names instance 0 saw in this frame (state enter/exit rows left out)."""
     ev = getattr(frame, "events", None)
-    if ev is None:
+    if ev is None or not hasattr(ev, "for_instance"):
         return []
-    names = getattr(ev, "names", None)
-    if callable(names):
-        try:
-            return [str(n) for n in names(0)]
-        except TypeError:
-            pass
-    if isinstance(ev, (list, tuple)) and ev and isinstance(ev[0], (list, tuple)):
-        return [str(getattr(e, "name", e)) for e in ev[0]]
-    if isinstance(ev, (list, tuple)):
-        return [str(getattr(e, "name", e)) for e in ev if getattr(e, "instance", 0) == 0]
-    return []
+    from ..runtime.events import KIND_NAMES
+    skip = {i for i, k in enumerate(KIND_NAMES) if k in ("enter", "exit")}
+    mine = ev.for_instance(0)
+    return [str(n) for n, k in zip(mine.names, np.asarray(mine.kind)) if int(k) not in skip]
 
 
 def _frame_weights(crowd: Any, frame: Any) -> dict[str, float]:
@@ -243,7 +237,7 @@ def plot_record(rec: RunRecord, path: str | os.PathLike, *, title: str = "", dpi
         ax.grid(alpha=0.3)
     top = axes[0, 0]
     for ti, names in zip(t, rec.events):
-        shown = [n for n in names if not n.startswith(("enter:", "exit:"))]
+        shown = list(dict.fromkeys(names))
         if not shown:
             continue
         for ax in axes[:, 0]:
@@ -253,7 +247,7 @@ def plot_record(rec: RunRecord, path: str | os.PathLike, *, title: str = "", dpi
     axes[-1, 0].set_xlabel("time (s)", fontsize=8)
     if title:
         fig.suptitle(title, fontsize=9, y=0.995)
-    fig.tight_layout()
+    fig.tight_layout()          # it makes room for the event names above the first panel
     path = Path(path)
     fig.savefig(path, dpi=dpi)
     plt.close(fig)

@@ -185,7 +185,8 @@ def run_frames(graph, path: str | Path, *, duration: float, fps: float = 60.0, s
             movers.append(np.asarray(frame.mover[0], dtype=np.float64).copy())
             label = f"{(i + 1) * dt:.2f} s"
             for machine in getattr(graph, "machine_index", {}) or {}:
-                label += f"\n{np.asarray(crowd.state(machine))[0]}"
+                if "/" not in machine:          # nested machines show in the path ("air/float")
+                    label += f"\n{np.asarray(crowd.state(machine))[0]}"
             titles.append(label)
     pose = Pose(np.stack(floats), np.stack(quats))
     return draw_poses(graph.rig, pose, path, views=views, titles=titles, world=np.stack(movers),
