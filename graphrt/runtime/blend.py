@@ -28,11 +28,11 @@ Weight rules (the weight of a pose input says how present it is: a stopped playe
 weight 0, a playing one 1):
 
 - a blend node multiplies each input's blend coefficient by the input's weight and
-  renormalises: ``dissolve(a, 1, b, 0, t) == a`` for every t (the stopped input is left
-  out). An input whose coefficient or weight is 0 is never read: its rows may hold
-  anything, even NaN;
-- when no input contributes (all effective coefficients 0) the output is the rest pose
-  with weight 0 — e.g. ``dissolve(a, 0, b, 1, t=0)``;
+  renormalises; when that leaves nothing (only stopped inputs were asked for), the
+  present inputs share by weight: ``dissolve(a, 1, b, 0, t) == a`` for every t (the
+  stopped input drops out, the other fills in). An input whose effective coefficient
+  is 0 is never read: its rows may hold anything, even NaN;
+- when every input weight is 0 the output is the rest pose with weight 0;
 - the output weight is the largest weight among the contributing inputs, so weights
   0 and 1 stay 0 and 1;
 - `add` / `add_scale`: a missing delta (weight 0) adds nothing, a missing base is the
@@ -145,29 +145,32 @@ def _geo_lerp(a: np.ndarray, b: np.ndarray, t: np.ndarray) -> np.ndarray:
     return np.where(pos, geo, a + t * (b - a))
 
 
-def _lerp_pose(layout: PoseLayout, a: Pose, b: Pose, t: np.ndarray, out: Pose) -> Pose:
-    """Dissolve without weights: floats by kind, quats slerp. Rows with t = 0 (t = 1)
-    are exact copies of `a` (`b`); the other input's values in those rows only reach
-    those rows, which are overwritten, so they may hold anything (NaN included)."""
-    zero = t <= 0.0
-    one = t >= 1.0
-    any_zero, any_one = bool(zero.any()), bool(one.any())
-    # Saved before `out` (which may be an input) is written.
-    keep_a = (a.floats[zero], a.quats[zero]) if any_zero else None
-    keep_b = (b.floats[one], b.quats[one]) if any_one else None
-    if any_zero or any_one:
-        with np.errstate(invalid="ignore", over="ignore"):
-            _float_lerp(layout, a.floats, b.floats, t, out.floats)
-            if out.quats.shape[1]:
-                K.qslerp(a.quats, b.quats, t[:, None], out=out.quats)
-        if keep_a is not None:
-            out.floats[zero], out.quats[zero] = keep_a
-        if keep_b is not None:
-            out.floats[one], out.quats[one] = keep_b
+def _lerp_pose(layout: PoseLayout, a: Pose, b: Pose, t: np.ndarray, out: Pose,
+               a_absent: np.ndarray | None = None, b_absent: np.ndarray | None = None) -> Pose:
+    """Dissolve without weights: floats by kind, quats slerp (t = 0 gives `a` exactly).
+
+    Rows flagged `b_absent` (`a_absent`) become exact copies of `a` (`b`): the absent
+    input's values there only reach rows that are overwritten, so they may hold
+    anything (NaN included).
+    """
+    fix_a = a_absent is not None and bool(a_absent.any())
+    fix_b = b_absent is not None and bool(b_absent.any())
+    if not (fix_a or fix_b):
+        _float_lerp(layout, a.floats, b.floats, t, out.floats)
+        if out.quats.shape[1]:
+            K.qslerp(a.quats, b.quats, t[:, None], out=out.quats)
         return out
-    _float_lerp(layout, a.floats, b.floats, t, out.floats)
-    if out.quats.shape[1]:
-        K.qslerp(a.quats, b.quats, t[:, None], out=out.quats)
+    # Saved before `out` (which may be an input) is written.
+    keep_b = (b.floats[a_absent], b.quats[a_absent]) if fix_a else None
+    keep_a = (a.floats[b_absent], a.quats[b_absent]) if fix_b else None
+    with np.errstate(invalid="ignore", over="ignore", divide="ignore"):
+        _float_lerp(layout, a.floats, b.floats, t, out.floats)
+        if out.quats.shape[1]:
+            K.qslerp(a.quats, b.quats, t[:, None], out=out.quats)
+    if keep_b is not None:
+        out.floats[a_absent], out.quats[a_absent] = keep_b
+    if keep_a is not None:
+        out.floats[b_absent], out.quats[b_absent] = keep_a
     return out
 
 
@@ -176,15 +179,22 @@ def _lerp_pose(layout: PoseLayout, a: Pose, b: Pose, t: np.ndarray, out: Pose) -
 def normalize_coefficients(coeffs: np.ndarray, weights: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Effective blend coefficients of K inputs: ``e = c·w / Σ c·w``.
 
-    `coeffs` and `weights` are (B, K). Returns ``(e (B, K), out_weight (B,), dead (B,))``
-    where `out_weight` is the largest weight among inputs with ``e > 0`` and `dead` marks
-    rows where nothing contributes (e is 0 there and the node outputs the rest pose).
-    H7 can call this alone to know which inputs to sample.
+    `coeffs` and `weights` are (B, K). Where no input with a non-zero coefficient is
+    present (``Σ c·w = 0``) but some input is, the present inputs share by weight
+    (``e = w / Σ w``): a stopped input drops out and the others fill in. Returns
+    ``(e (B, K), out_weight (B,), dead (B,))`` where `out_weight` is the largest weight
+    among inputs with ``e > 0`` and `dead` marks rows where every weight is 0 (e is 0
+    there and the node outputs the rest pose). H7 can call this alone to know which
+    inputs to sample.
     """
     c = np.asarray(coeffs, dtype=np.float64)
-    w = np.asarray(weights, dtype=np.float64)
-    e = np.clip(c, 0.0, None) * np.clip(w, 0.0, None)
+    w = np.clip(np.asarray(weights, dtype=np.float64), 0.0, None)
+    e = np.clip(c, 0.0, None) * w
     total = e.sum(axis=1)
+    empty = total <= 0.0
+    if empty.any():
+        e[empty] = w[empty]
+        total = np.where(empty, w.sum(axis=1), total)
     dead = total <= 0.0
     e /= np.where(dead, 1.0, total)[:, None]
     out_w = np.where(e > 0.0, w, 0.0).max(axis=1) if e.shape[1] else np.zeros(e.shape[0])
@@ -194,7 +204,8 @@ def normalize_coefficients(coeffs: np.ndarray, weights: np.ndarray) -> tuple[np.
 def dissolve_coefficients(wa, wb, t) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """For a dissolve: ``(t_eff (B,), out_weight (B,), dead (B,))`` — the renormalised
     factor (``t`` itself where both weights are equal and non-zero), the output weight
-    and the rows that output the rest pose."""
+    and the rows that output the rest pose (both weights 0). A stopped input drops out
+    whatever t is: ``dissolve(a, 1, b, 0, t) == a``."""
     t = np.clip(np.asarray(t, dtype=np.float64), 0.0, 1.0)
     wa = np.clip(np.asarray(wa, dtype=np.float64), 0.0, None)
     wb = np.clip(np.asarray(wb, dtype=np.float64), 0.0, None)
@@ -202,9 +213,13 @@ def dissolve_coefficients(wa, wb, t) -> tuple[np.ndarray, np.ndarray, np.ndarray
     ea = (1.0 - t) * wa
     eb = t * wb
     total = ea + eb
+    empty = total <= 0.0
+    if empty.any():
+        ea, eb = np.where(empty, wa, ea), np.where(empty, wb, eb)
+        total = ea + eb
     dead = total <= 0.0
     with np.errstate(divide="ignore", invalid="ignore"):
-        t_eff = np.where(wa == wb, t, eb / np.where(dead, 1.0, total))
+        t_eff = np.where((wa == wb) & ~empty, t, eb / np.where(dead, 1.0, total))
     t_eff = np.where(dead, 0.0, t_eff)
     out_w = np.where(dead, 0.0, np.maximum(np.where(ea > 0, wa, 0.0), np.where(eb > 0, wb, 0.0)))
     return t_eff, out_w, dead
@@ -226,8 +241,10 @@ def dissolve(layout: PoseLayout, a: Pose, wa, b: Pose, wb, t, *, out: Pose | Non
         t_eff = np.clip(_vec(t, batch, dtype), 0.0, 1.0)
         _lerp_pose(layout, a, b, t_eff, result)
         return result, np.ones(batch)
-    t_eff, out_w, dead = dissolve_coefficients(_weight(wa, batch), _weight(wb, batch), _vec(t, batch, np.float64))
-    _lerp_pose(layout, a, b, t_eff.astype(dtype), result)
+    wa_v, wb_v = _weight(wa, batch), _weight(wb, batch)
+    t_eff, out_w, dead = dissolve_coefficients(wa_v, wb_v, _vec(t, batch, np.float64))
+    _lerp_pose(layout, a, b, t_eff.astype(dtype), result, a_absent=wa_v <= 0,
+               b_absent=(wb_v <= 0))
     _rest_rows(layout, result, dead)
     return result, out_w
 
@@ -383,31 +400,34 @@ def multilinear(layout: PoseLayout, poses: Sequence[Pose], weights: Sequence, fa
     batch, dtype = poses[0].batch, poses[0].floats.dtype
     f = [np.clip(_vec(x, batch, np.float64), 0.0, 1.0) for x in factors]
     w = [_weight(x, batch) for x in weights]
-    # Effective (unnormalised) coefficient of each corner, for the output weight.
     coeff = np.ones((batch, n))
     for i in range(n):
         for k in range(d):
             coeff[:, i] *= f[k] if (i >> k) & 1 else 1.0 - f[k]
-    _, out_w, dead = normalize_coefficients(coeff, np.stack(w, axis=1))
+    wmat = np.stack(w, axis=1)
+    e, out_w, dead = normalize_coefficients(coeff, wmat)
 
     level_poses = list(poses)
-    level_mass = [coeff[:, i] * w[i] for i in range(n)]      # Σ of e over each sub-cube
-    uniform = np.all(np.stack(w, axis=1) == w[0][:, None], axis=1)
-    result = None
+    level_mass = [e[:, i] for i in range(n)]      # Σ of e over each sub-cube
+    level_present = [w[i] > 0 for i in range(n)]  # any corner of the sub-cube present
+    # Rows where every corner has the same non-zero weight use the factors as given.
+    uniform = np.all(wmat == wmat[:, :1], axis=1) & (wmat[:, 0] > 0)
     for k in range(d):
-        next_poses, next_mass = [], []
+        next_poses, next_mass, next_present = [], [], []
         last = k == d - 1
         for j in range(0, len(level_poses), 2):
             m0, m1 = level_mass[j], level_mass[j + 1]
             total = m0 + m1
             with np.errstate(divide="ignore", invalid="ignore"):
                 t = np.where(uniform, f[k], m1 / np.where(total > 0, total, 1.0))
-            t = np.where(total > 0, t, np.where(m1 > 0, 1.0, 0.0))
+            t = np.where(uniform | (total > 0), t, 0.0)
             target = _out(out, poses[0]) if last else new_like(poses[0])
-            _lerp_pose(layout, level_poses[j], level_poses[j + 1], t.astype(dtype), target)
+            p0, p1 = level_present[j], level_present[j + 1]
+            _lerp_pose(layout, level_poses[j], level_poses[j + 1], t.astype(dtype), target, a_absent=~p0, b_absent=~p1)
             next_poses.append(target)
             next_mass.append(total)
-        level_poses, level_mass = next_poses, next_mass
+            next_present.append(p0 | p1)
+        level_poses, level_mass, level_present = next_poses, next_mass, next_present
     result = level_poses[0]
     _rest_rows(layout, result, dead)
     return result, out_w
