@@ -362,3 +362,32 @@ def test_strict_values_are_not_coerced():
     result = read(f"graphrt: 1\n{line}\nnodes: {{n: {{type: pose, rest: true}}}}\noutput: n\n")
     diag = only(result, "wrong-type")
     assert (diag.line, diag.column) == (2, col(line, "'1.4'")) and "the string '1.4'" in diag.message
+
+
+def test_keys_of_other_node_types_are_named():
+    diag = only(read("graphrt: 1\nnodes:\n  n: {type: dissolve, a: x, b: y, t: 1, input: z}\noutput: n\n"),
+                "unknown-key")
+    assert diag.hint == "`input` is a key of scale, mirror, clamp nodes"
+
+
+def test_int_parameter_defaults_stay_ints():
+    result = read("graphrt: 1\nparameters: {lane: {type: int, default: 2, min: 0, max: 3}}\n"
+                  "nodes: {n: {type: pose, rest: true}}\noutput: n\n")
+    default = result.document.parameters["lane"].default
+    assert default == 2 and type(default) is int
+
+
+def test_every_code_the_reader_emits_is_catalogued():
+    import re
+    from pathlib import Path
+
+    from graphrt.document import codes
+
+    source = "".join((Path(m.__file__).parent / name).read_text()
+                     for name in ("reader.py", "yamlmarks.py", "expr.py"))
+    emitted = set(re.findall(r'(?:Problem|Diagnostic|ExprError|_failed)\(\s*"([a-z0-9-]+)"', source))
+    emitted |= set(re.findall(r'code = "([a-z0-9-]+)"', source))
+    assert len(emitted) >= 25
+    assert emitted <= set(codes.CODES), emitted - set(codes.CODES)
+    for code, info in codes.CODES.items():
+        assert info.summary and f"[{code}]" in info.example, code

@@ -239,7 +239,7 @@ class ParameterSpec(Spec):
     """A named input set by the host every frame (`crowd.set(name, values)`)."""
 
     type: Literal["float", "int", "bool"] = _field("Value type: float, int or bool.", "float")
-    default: float | bool | None = _field(
+    default: bool | int | float | None = _field(
         "Initial value; omitted: 0, or false for bool.", None)
     min: float | None = _field("Lowest allowed value (numbers only).", None)
     max: float | None = _field("Highest allowed value (numbers only).", None)

@@ -390,7 +390,7 @@ def _diagnose(item: _Located, data: Any, marks: Marks, file: str | None) -> Diag
         key = path[-1]
         mark = marks.locate(path, key=True)
         allowed = _allowed_keys(item.model)
-        hint = _did_you_mean(str(key), allowed)
+        hint = _did_you_mean(str(key), allowed) or _other_node_types(str(key), item.model)
         if hint is None and allowed:
             hint = "allowed keys: " + ", ".join(allowed)
         return Diagnostic("unknown-key", f"unknown key {key!r} in {_subject(path[:-1], item.model)}", file=file,
@@ -471,6 +471,17 @@ def _expected_word(err: dict) -> str:
     if kind == "literal_error":
         return "one of " + str(err.get("ctx", {}).get("expected", ""))
     return _TYPE_WORDS.get(kind) or "another value"
+
+
+def _other_node_types(key: str, model: type | None) -> str | None:
+    """For a node key that belongs to other node types: which ones."""
+    if model not in models.NODE_MODELS.values():
+        return None
+    owners = [name for name, other in models.NODE_MODELS.items()
+              if other is not model and key in other.model_fields]
+    if not owners or key == "type":
+        return None
+    return f"`{key}` is a key of {', '.join(owners)} nodes"
 
 
 def _allowed_keys(model: type | None) -> list[str]:
