@@ -169,8 +169,10 @@ def _extrapolation(reader: TokenReader, what: str, side: str) -> Extrapolation:
 
 
 def _read_keys(reader: TokenReader, what: str):
+    count_at = reader.pos
     count = reader.integer(f"the key count after 'keys' in {what}")
     reader.expect("{", f"after 'keys {count}' in {what}")
+    reader.check_count(count, 4, "key", f"keys {count}' in '{what}", count_at)
     times = np.empty(count)
     values = np.empty(count)
     rules: list[tuple[str | float, str | float]] = []

@@ -41,6 +41,7 @@ __all__ = ["load_skin", "parse_skin", "describe"]
 
 _SECTIONS = ("positions", "normals", "skinweights", "triangles", "bindings")
 _REQUIRED = ("positions", "skinweights", "triangles", "bindings")
+_MIN_TOKENS_PER_ROW = {"positions": 3, "normals": 3, "skinweights": 1, "triangles": 3, "bindings": 15}
 
 
 def parse_skin(text: str, file: str | None = None) -> Skin:
@@ -56,8 +57,10 @@ def parse_skin(text: str, file: str | None = None) -> Skin:
         if name in found:
             raise reader.error(f"section '{name}' given twice", code="skin-duplicate", index=index)
         where[name] = index
+        count_at = reader.pos
         count = reader.integer(f"the row count after '{name}'")
         reader.expect("{", f"after '{name} {count}'")
+        reader.check_count(count, _MIN_TOKENS_PER_ROW[name], "row", name, count_at)
         found[name] = _SECTION_READERS[name](reader, count)
     if not found:
         raise reader.error("the file has no sections", code="skin-missing",

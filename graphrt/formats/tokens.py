@@ -160,6 +160,14 @@ class TokenReader:
                              code=f"{self.prefix}-count", index=index)
         return value
 
+    def check_count(self, count: int, tokens_per_row: int, what: str, section: str, index: int) -> None:
+        """A counted block cannot hold more rows than the tokens left in the file (guards
+        against a corrupt count asking for terabytes)."""
+        left = len(self.tokens) - self.pos
+        if count * tokens_per_row > left:
+            raise self.error(f"'{section}' declares {count} {what}s but the file has only {left} words left",
+                             code=f"{self.prefix}-count", index=index, hint="the count or the file is wrong")
+
     def number_rows(self, rows: int, width: int, what: str, section: str) -> np.ndarray:
         """`rows` rows of `width` numbers inside a counted block, as a (rows, width) array.
 
