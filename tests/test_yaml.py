@@ -226,3 +226,17 @@ def test_pure_python_fallback_reads_the_same(monkeypatch):
 def test_multiple_documents_are_refused():
     parsed = parse_yaml("graphrt: 1\n---\ngraphrt: 1\n")
     assert parsed.problems[0].code == "multiple-documents" and parsed.problems[0].line == 2
+
+
+def test_byte_order_mark_is_not_content():
+    for name, text in [("b.json", '\ufeff{"graphrt": 1, "nodes": {"n": {"type": "pose", "rest": true}}, "output": "n"}'),
+                       ("b.yaml", "\ufeffgraphrt: 1\nnodes: {n: {type: pose, rest: true}}\noutput: n\n")]:
+        result = read_document(text, filename=name)
+        assert result.ok, [d.format() for d in result.diagnostics]
+        assert result.marks.key(("graphrt",)).column in (1, 2)
+
+
+def test_package_exports():
+    import graphrt.document as D
+    assert D.read_document is read_document and D.Mark is Mark
+    assert D.Limits().max_depth == D.DEFAULT_LIMITS.max_depth

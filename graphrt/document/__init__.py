@@ -10,15 +10,18 @@ from __future__ import annotations
 
 from .models import FORMAT_VERSION, NODE_TYPES, GraphDocument
 
-__all__ = ["FORMAT_VERSION", "NODE_TYPES", "GraphDocument", "read_document", "ReadResult", "Marks"]
+from .limits import DEFAULT_LIMITS, Limits
+
+__all__ = ["FORMAT_VERSION", "NODE_TYPES", "GraphDocument", "Limits", "DEFAULT_LIMITS",
+           "read_document", "read_file", "read_text", "read_bytes", "ReadResult", "Marks", "Mark"]
 
 
 def __getattr__(name: str):
     # The reader pulls in yaml; import it only when asked for.
-    if name in ("read_document", "ReadResult"):
+    if name in ("read_document", "read_file", "read_text", "read_bytes", "ReadResult"):
         from . import reader
         return getattr(reader, name)
-    if name == "Marks":
-        from .yamlmarks import Marks
-        return Marks
+    if name in ("Marks", "Mark"):
+        from . import yamlmarks
+        return getattr(yamlmarks, name)
     raise AttributeError(f"module 'graphrt.document' has no attribute {name!r}")

@@ -125,7 +125,9 @@ def read_text(text: str, *, filename: str | None = None, format: DocumentFormat 
     if "\x00" in text:
         at = text.index("\x00")
         return ReadResult(None, Marks(), [_binary(filename, at)], text, file=filename, format=fmt)
-    parsed = parse_json(text, limits) if fmt == "json" else parse_yaml(text.lstrip("\ufeff"), limits)
+    if text.startswith("\ufeff"):          # a byte-order mark is not content
+        text = text[1:]
+    parsed = parse_json(text, limits) if fmt == "json" else parse_yaml(text, limits)
     diags = [_from_problem(p, filename) for p in parsed.problems]
     result = ReadResult(None, parsed.marks, diags, text, parsed.data, filename, fmt)
     if parsed.data is None:
