@@ -238,7 +238,7 @@ def test_good_synthetic_file_parses():
     (_anim(GOOD).replace("numchannels 1", "numchannels -1"), "anim-count", 3, 15),
     (_anim(GOOD).replace("numchannels 1", "numchannels one"), "anim-number", 3, 15),
     (_anim(GOOD).replace("animation", "animaton"), "anim-syntax", 1, 1),
-    (_anim(GOOD, k=10**15), "anim-count", 6, 10),
+    (_anim(GOOD, k=10**15), "anim-count", 9, 5),
     ("", "anim-truncated", 1, 1),
     (_anim(GOOD)[:-3], "anim-truncated", 10, 4),
 ])

@@ -164,7 +164,7 @@ def _error(text: str):
     (GOOD + "positions 0 { }\n", "skin-duplicate", 28, 1),
     (GOOD + "vertices 0 { }\n", "skin-syntax", 28, 1),
     (GOOD[:-3], "skin-truncated", 26, 4),
-    (GOOD.replace("positions 3", "positions 3000000000000"), "skin-count", 1, 11),
+    (GOOD.replace("positions 3", "positions 3000000000000"), "skin-count", 5, 1),
     ("", "skin-missing", 1, 1),
 ])
 def test_bad_skin_files(text, code, line, col):

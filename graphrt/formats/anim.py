@@ -169,12 +169,10 @@ def _extrapolation(reader: TokenReader, what: str, side: str) -> Extrapolation:
 
 
 def _read_keys(reader: TokenReader, what: str):
-    count_at = reader.pos
     count = reader.integer(f"the key count after 'keys' in {what}")
     reader.expect("{", f"after 'keys {count}' in {what}")
-    reader.check_count(count, 4, "key", f"keys {count}' in '{what}", count_at)
-    times = np.empty(count)
-    values = np.empty(count)
+    times = np.empty(reader.room(count, 4))
+    values = np.empty(times.shape[0])
     rules: list[tuple[str | float, str | float]] = []
     for k in range(count):
         if reader.peek() == "}":

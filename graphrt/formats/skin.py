@@ -41,7 +41,6 @@ __all__ = ["load_skin", "parse_skin", "describe"]
 
 _SECTIONS = ("positions", "normals", "skinweights", "triangles", "bindings")
 _REQUIRED = ("positions", "skinweights", "triangles", "bindings")
-_MIN_TOKENS_PER_ROW = {"positions": 3, "normals": 3, "skinweights": 1, "triangles": 3, "bindings": 15}
 
 
 def parse_skin(text: str, file: str | None = None) -> Skin:
@@ -57,10 +56,8 @@ def parse_skin(text: str, file: str | None = None) -> Skin:
         if name in found:
             raise reader.error(f"section '{name}' given twice", code="skin-duplicate", index=index)
         where[name] = index
-        count_at = reader.pos
         count = reader.integer(f"the row count after '{name}'")
         reader.expect("{", f"after '{name} {count}'")
-        reader.check_count(count, _MIN_TOKENS_PER_ROW[name], "row", name, count_at)
         found[name] = _SECTION_READERS[name](reader, count)
     if not found:
         raise reader.error("the file has no sections", code="skin-missing",
@@ -97,7 +94,7 @@ def _read_vectors(reader: TokenReader, count: int, name: str) -> np.ndarray:
 
 
 def _read_triangles(reader: TokenReader, count: int) -> np.ndarray:
-    tris = np.empty((count, 3), dtype=np.intp)
+    tris = np.empty((reader.room(count, 3), 3), dtype=np.intp)
     for r in range(count):
         for c in range(3):
             if reader.peek() == "}":
@@ -143,7 +140,7 @@ def _read_weights(reader: TokenReader, count: int) -> tuple[np.ndarray, np.ndarr
 
 
 def _read_bindings(reader: TokenReader, count: int) -> np.ndarray:
-    out = np.zeros((count, 4, 4))
+    out = np.zeros((reader.room(count, 15), 4, 4))
     for b in range(count):
         at = reader.pos
         token = reader.next(f"'matrix' (binding {b} of {count})")

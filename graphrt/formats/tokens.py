@@ -160,19 +160,17 @@ class TokenReader:
                              code=f"{self.prefix}-count", index=index)
         return value
 
-    def check_count(self, count: int, tokens_per_row: int, what: str, section: str, index: int) -> None:
-        """A counted block cannot hold more rows than the tokens left in the file (guards
-        against a corrupt count asking for terabytes)."""
-        left = len(self.tokens) - self.pos
-        if count * tokens_per_row > left:
-            raise self.error(f"'{section}' declares {count} {what}s but the file has only {left} words left",
-                             code=f"{self.prefix}-count", index=index, hint="the count or the file is wrong")
+    def room(self, count: int, tokens_per_row: int) -> int:
+        """How many of `count` rows can be preallocated: no more than the words left
+        allow, so that a corrupt count (``keys 99999999999``) fails as a count error when
+        the rows run out instead of asking for terabytes."""
+        return min(count, (len(self.tokens) - self.pos) // max(tokens_per_row, 1) + 1)
 
     def number_rows(self, rows: int, width: int, what: str, section: str) -> np.ndarray:
         """`rows` rows of `width` numbers inside a counted block, as a (rows, width) array.
 
         A '}' before the last row is a count error naming how many rows were found."""
-        out = np.empty((rows, width), dtype=np.float64)
+        out = np.empty((self.room(rows, width), width), dtype=np.float64)
         for r in range(rows):
             for c in range(width):
                 if self.peek() == "}":
