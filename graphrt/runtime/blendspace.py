@@ -312,7 +312,9 @@ class Blendspace:
         inside = worst[rows, best] >= -1e-12
         idx = self.triangles[best].copy()
         w = np.stack([l0[rows, best], lam[rows, best, 0], lam[rows, best, 1]], axis=1)
-        np.clip(w, 0.0, None, out=w)
+        # Rounding leaves ~1e-16 where a weight is 0 (at a sample, on an edge): snap it,
+        # so a query at a sample gives exactly that sample.
+        w[w < 1e-12] = 0.0
         w /= w.sum(axis=1, keepdims=True)
         if not inside.all():
             out_rows = np.flatnonzero(~inside)
