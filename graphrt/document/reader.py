@@ -14,12 +14,13 @@ format.
 from __future__ import annotations
 
 import difflib
+import gc
 import os
 import types
 import typing
+from contextlib import contextmanager
 from dataclasses import dataclass, field
-from pathlib import Path
-from typing import Any, Literal, Union
+from typing import Any, Iterator, Literal, Union
 
 from pydantic import BaseModel, PlainValidator, Tag, ValidationError
 
@@ -119,6 +120,29 @@ def read_bytes(raw: bytes, *, filename: str | None = None, format: DocumentForma
 def read_text(text: str, *, filename: str | None = None, format: DocumentFormat | None = None,
               limits: Limits = DEFAULT_LIMITS) -> ReadResult:
     """Read a document from its text."""
+    with _gc_paused():
+        return _read_text(text, filename, format, limits)
+
+
+@contextmanager
+def _gc_paused() -> Iterator[None]:
+    """Pause the cyclic garbage collector while a document is built.
+
+    Reading creates thousands of small containers (values, mark paths, models) and no
+    reference cycles; the collector's passes over them cost about a third of the reading
+    time. It is switched back on at once, and left alone if the caller had it off.
+    """
+    was_enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was_enabled:
+            gc.enable()
+
+
+def _read_text(text: str, filename: str | None, format: DocumentFormat | None,
+               limits: Limits) -> ReadResult:
     fmt = _format_of(filename, format)
     if len(text) > limits.max_bytes:
         return _too_large(filename, len(text), limits)
