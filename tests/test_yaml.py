@@ -240,3 +240,16 @@ def test_package_exports():
     import graphrt.document as D
     assert D.read_document is read_document and D.Mark is Mark
     assert D.Limits().max_depth == D.DEFAULT_LIMITS.max_depth
+
+
+def test_reading_leaves_the_garbage_collector_as_it_was():
+    import gc
+    assert gc.isenabled()
+    read_document("graphrt: 1\nnodes: {n: {type: pose, rest: true}}\noutput: n\n", filename="g.yaml")
+    assert gc.isenabled()
+    gc.disable()
+    try:
+        read_document("graphrt: [\n", filename="g.yaml")
+        assert not gc.isenabled()
+    finally:
+        gc.enable()
