@@ -72,7 +72,7 @@ def evaluate_scope(st: RuntimeState, scope_id: int, rows: np.ndarray) -> tuple[P
         if sel is None or not sel.any():
             continue
         sub = None if sel.all() else np.flatnonzero(sel)
-        pose, w = _evaluate_op(st, op, rows, sub, env, poses, weights, n)
+        pose, w = _evaluate_op(st, op, rows, sub, env, poses, weights, coefs[i])
         if sub is not None:
             pose, w = _scatter(st, pose, w, sub, n)
         poses[i], weights[i] = pose, w
@@ -114,7 +114,9 @@ def _take(pose: Pose, w: np.ndarray, sub):
 
 
 def _scatter(st: RuntimeState, pose: Pose, w: np.ndarray, sub: np.ndarray, n: int):
-    """A full-batch pose with `pose` in rows `sub`, rest pose (weight 0) elsewhere."""
+    """A full-batch pose with `pose` in rows `sub`, the rest pose (weight 0) elsewhere.
+    Consumers never read the other rows: there the input's coefficient or weight is 0,
+    and it is passed to the blend functions as absent."""
     full = st.graph.layout.rest_pose(n, st.dtype)
     full.floats[sub] = pose.floats
     full.quats[sub] = pose.quats
@@ -123,7 +125,7 @@ def _scatter(st: RuntimeState, pose: Pose, w: np.ndarray, sub: np.ndarray, n: in
     return full, wf
 
 
-def _evaluate_op(st: RuntimeState, op, rows: np.ndarray, sub, env: Env, poses, weights, n: int):
+def _evaluate_op(st: RuntimeState, op, rows: np.ndarray, sub, env: Env, poses, weights, coefs):
     g = st.graph
     layout = g.layout
     r = rows if sub is None else rows[sub]
@@ -134,8 +136,18 @@ def _evaluate_op(st: RuntimeState, op, rows: np.ndarray, sub, env: Env, poses, w
         return _pose_op(st, op, r, env if sub is None else Env(st, r, env.machine))
     if isinstance(op, MachineOp):
         return evaluate_machine(st, op.machine, r)
-    ins = [_take(poses[j], weights[j], sub) if poses[j] is not None else
-           (layout.rest_pose(m, st.dtype), np.zeros(m)) for j in op.inputs]
+    # An input whose coefficient is 0 on a row is passed as absent there (weight 0), in
+    # pruned and unpruned runs alike: the blend then copies the other inputs exactly.
+    ins = []
+    for k, j in enumerate(op.inputs):
+        if poses[j] is None:
+            ins.append((layout.rest_pose(m, st.dtype), np.zeros(m)))
+            continue
+        pose, w = _take(poses[j], weights[j], sub)
+        c = coefs[k]
+        if c is not None:
+            w = w * ((c if sub is None else c[sub]) != 0)
+        ins.append((pose, w))
     e = env if sub is None else Env(st, r, env.machine)
     k = op.kind
     if k == "dissolve":
