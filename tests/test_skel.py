@@ -160,6 +160,12 @@ def test_bad_skel_files(text, code, line, col):
     assert (d.code, d.line, d.column) == (code, line, col), d.format()
 
 
+def test_deep_nesting_is_no_recursion_limit():
+    depth = 3000
+    joints = parse_skel("balljoint j { " * depth + "}" * depth)
+    assert len(joints) == depth and joints[-1].parent == depth - 2 and joints[-1].name == f"j~{depth}"
+
+
 @pytest.mark.parametrize("name", list(SKELS))
 def test_truncated_real_skels_are_format_errors(name):
     text = open(shared_file(name), newline="").read()

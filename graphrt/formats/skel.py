@@ -66,7 +66,7 @@ def parse_skel(text: str, file: str | None = None) -> list[SkelJoint]:
     first = reader.word("'balljoint'")
     if first != "balljoint":
         raise reader.error(f"expected 'balljoint', found '{first}'", index=reader.pos - 1)
-    _read_joint(reader, joints, parent=-1)
+    _read_hierarchy(reader, joints)
     if not reader.at_end() and reader.peek() == "balljoint":
         raise reader.error("a second root joint: a .skel file holds one hierarchy",
                            hint="put every joint inside the first balljoint's braces")
@@ -74,44 +74,60 @@ def parse_skel(text: str, file: str | None = None) -> list[SkelJoint]:
     return joints
 
 
-def _read_joint(reader: TokenReader, joints: list[SkelJoint], parent: int) -> None:
-    name_index = reader.pos
-    name = _unique_name(reader.word("a joint name after 'balljoint'"), joints)
-    joint = SkelJoint(name=name, parent=parent, line=reader.location(name_index)[0])
-    me = len(joints)
-    joints.append(joint)
-    reader.expect("{", f"after 'balljoint {name}'")
-    seen: set[str] = set()
-    while True:
+def _read_hierarchy(reader: TokenReader, joints: list[SkelJoint]) -> None:
+    """The root joint's block and everything inside it (after the first 'balljoint').
+
+    Iterative, with an explicit stack of open joints, so that deep nesting is no
+    recursion limit."""
+    names: set[str] = set()
+    open_joints: list[tuple[int, set[str]]] = []       # (joint index, fields seen)
+    _open_joint(reader, joints, names, open_joints, parent=-1)
+    while open_joints:
+        me, seen = open_joints[-1]
+        joint = joints[me]
         index = reader.pos
-        token = reader.next(f"a field or '}}' closing joint '{name}'")
+        token = reader.next(f"a field or '}}' closing joint '{joint.name}'")
         if token == "}":
-            return
-        if token == "balljoint":
-            _read_joint(reader, joints, parent=me)
-            continue
-        if token not in _FIELDS:
-            raise reader.error(f"unknown field '{token}' in joint '{name}'", index=index,
+            open_joints.pop()
+        elif token == "balljoint":
+            _open_joint(reader, joints, names, open_joints, parent=me)
+        elif token not in _FIELDS:
+            raise reader.error(f"unknown field '{token}' in joint '{joint.name}'", index=index,
                                hint="expected one of " + ", ".join(_FIELDS + ("balljoint", "}")))
-        if token in seen:
-            raise reader.error(f"'{token}' given twice in joint '{name}'", code="skel-duplicate", index=index)
-        seen.add(token)
-        if token in _LIMIT_FIELDS:
-            lo = reader.number(f"the minimum of '{token}' in joint '{name}'")
-            hi = reader.number(f"the maximum of '{token}' in joint '{name}'")
-            if lo > hi:
-                raise reader.error(f"'{token}' in joint '{name}' has minimum {lo} > maximum {hi}",
-                                   code="skel-limit", index=index)
-            joint.limits[_LIMIT_FIELDS[token]] = (lo, hi)
+        elif token in seen:
+            raise reader.error(f"'{token}' given twice in joint '{joint.name}'", code="skel-duplicate",
+                               index=index)
         else:
-            xyz = tuple(reader.numbers(3, f"a value of '{token}' in joint '{name}' (3 numbers)"))
-            setattr(joint, token, xyz)
+            seen.add(token)
+            _read_field(reader, joint, token, index)
 
 
-def _unique_name(name: str, joints: list[SkelJoint]) -> str:
+def _open_joint(reader: TokenReader, joints: list[SkelJoint], names: set[str],
+                open_joints: list[tuple[int, set[str]]], parent: int) -> None:
+    name_index = reader.pos
+    name = _unique_name(reader.word("a joint name after 'balljoint'"), names)
+    names.add(name)
+    joints.append(SkelJoint(name=name, parent=parent, line=reader.location(name_index)[0]))
+    reader.expect("{", f"after 'balljoint {name}'")
+    open_joints.append((len(joints) - 1, set()))
+
+
+def _read_field(reader: TokenReader, joint: SkelJoint, field_name: str, index: int) -> None:
+    if field_name in _LIMIT_FIELDS:
+        lo = reader.number(f"the minimum of '{field_name}' in joint '{joint.name}'")
+        hi = reader.number(f"the maximum of '{field_name}' in joint '{joint.name}'")
+        if lo > hi:
+            raise reader.error(f"'{field_name}' in joint '{joint.name}' has minimum {lo} > maximum {hi}",
+                               code="skel-limit", index=index)
+        joint.limits[_LIMIT_FIELDS[field_name]] = (lo, hi)
+    else:
+        xyz = tuple(reader.numbers(3, f"a value of '{field_name}' in joint '{joint.name}' (3 numbers)"))
+        setattr(joint, field_name, xyz)
+
+
+def _unique_name(name: str, taken: set[str]) -> str:
     """`name`, or `name~2`, `name~3`, … when earlier joints already use it (dragon.skel
     repeats knuckle names: channel names must be unique)."""
-    taken = {j.name for j in joints}
     if name not in taken:
         return name
     k = 2
