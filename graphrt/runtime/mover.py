@@ -234,12 +234,13 @@ def _speed_profile(config: MoverConfig, v0: np.ndarray, target: np.ndarray, dt: 
     acc = np.inf if config.acceleration is None else float(config.acceleration)
     dec = np.inf if config.deceleration is None else float(config.deceleration)
     limit = np.where(speeding_up, acc, dec)
-    max_change = limit * dt
+    finite = np.isfinite(limit)
+    max_change = np.where(finite, np.where(finite, limit, 0.0) * dt, np.inf)
     change = np.clip(delta, -max_change, max_change)
     v1 = v0 + change
     with np.errstate(invalid="ignore", divide="ignore"):
-        ramp = np.where(np.isfinite(limit) & (limit > 0), np.abs(change) / limit, 0.0)   # time spent changing
-    ramp = np.minimum(np.where(np.isfinite(limit), ramp, 0.0), dt)
+        ramp = np.where(finite & (limit > 0), np.abs(change) / limit, 0.0)   # time spent changing
+    ramp = np.minimum(ramp, dt)
     distance = 0.5 * (v0 + v1) * ramp + v1 * (dt - ramp)
     return v1, distance
 
@@ -299,10 +300,12 @@ def step(config: MoverConfig, state: MoverState, dt, *, speed=None, turn_rate=No
         touching = np.zeros(b, dtype=bool)
 
     h = config.ground(pos[:, 0], pos[:, 2])
-    landing = air & (pos[:, 1] <= h)
+    # Land when at or below the ground and not rising; a rising mover below the ground
+    # (launched on a slope) is lifted onto it and keeps flying.
+    landing = air & (pos[:, 1] <= h) & (vy <= 0)
     descending = air & (vy < 0)
     stick = grounded | landing
-    pos[:, 1] = np.where(stick, h, pos[:, 1])
+    pos[:, 1] = np.where(stick | (pos[:, 1] < h), h, pos[:, 1])
     height = pos[:, 1] - h
     near = armed & descending & (height < config.near_ground)
     armed = (armed & ~near) | (height >= config.near_ground)
