@@ -162,8 +162,8 @@ def test_bad_skel_files(text, code, line, col):
 
 def test_deep_nesting_is_no_recursion_limit():
     depth = 3000
-    joints = parse_skel("balljoint j { " * depth + "}" * depth)
-    assert len(joints) == depth and joints[-1].parent == depth - 2 and joints[-1].name == f"j~{depth}"
+    joints = parse_skel("".join(f"balljoint j{i} {{ " for i in range(depth)) + "}" * depth)
+    assert len(joints) == depth and joints[-1].parent == depth - 2 and joints[-1].name == f"j{depth - 1}"
 
 
 @pytest.mark.parametrize("name", list(SKELS))
