@@ -465,7 +465,10 @@ def _diagnose(item: _Located, data: Any, marks: Marks, file: str | None) -> Diag
         return Diagnostic("bad-value", f"{key}expected {expected}; got {_describe(value)}",
                           file=file, line=mark.line, column=mark.column, path=path, hint=hint)
     if kind in _TYPE_WORDS:
-        return Diagnostic("wrong-type", f"{key}expected {_expected_word(err)}, got "
+        expected = _expected_word(err)
+        if path == ("rig",):
+            expected = "a file path or a mapping ({source: …} or an inline rig {joints: …})"
+        return Diagnostic("wrong-type", f"{key}expected {expected}, got "
                                         f"{_describe(value)}", file=file, line=mark.line,
                           column=mark.column, path=path)
     return Diagnostic("bad-value", f"{key}{_constraint_message(err)}", file=file,
