@@ -606,6 +606,7 @@ def looping_clip(name: str, rig: Rig, pose_at: Callable[[float], np.ndarray], du
     slopes = np.array([(pose_at(t + h) - pose_at(t - h)) / (2 * h) for t in times])
     values[-1] = values[0]
     slopes[-1] = slopes[0]
+    slopes = _limit_slopes(values, slopes, duration / keys)
     channels = []
     for c, cname in enumerate(rig.channel_names):
         if travel and cname in travel:
@@ -618,6 +619,22 @@ def looping_clip(name: str, rig: Rig, pose_at: Callable[[float], np.ndarray], du
             tans = [(_fmt(s), _fmt(s)) for s in slopes[:, c]]
             channels.append(Channel(times, list(values[:, c]), tans, ("cycle", "cycle")))
     return AnimClip(name, 0.0, duration, channels)
+
+
+def _limit_slopes(values: np.ndarray, slopes: np.ndarray, step: float) -> np.ndarray:
+    """Tangents of a periodic key sequence that cannot overshoot (Fritsch–Carlson):
+    zero at a key that is a local extremum of its neighbours, at most three times the
+    neighbouring secants elsewhere. Curves then stay inside the range of their keys
+    (a knee sampled at 0 never bends the wrong way between keys)."""
+    v = values[:-1]
+    before = (v - np.roll(v, 1, axis=0)) / step
+    after = (np.roll(v, -1, axis=0) - v) / step
+    m = slopes[:-1].copy()
+    extremum = before * after <= 0
+    m[extremum] = 0.0
+    bound = 3.0 * np.minimum(np.abs(before), np.abs(after))
+    m = np.clip(m, -bound, bound)
+    return np.vstack([m, m[:1]])
 
 
 def sampled_clip(name: str, rig: Rig, pose_at: Callable[[float], np.ndarray], duration: float,
@@ -773,8 +790,8 @@ def aim_label(yaw: int, pitch: int) -> str:
 
 def aim_params(b: Body, yaw_deg: float, pitch_deg: float) -> Params:
     """Both arms pointing a pistol in direction (yaw, pitch); the twist is spread over
-    pelvis, spine, chest, neck and head, the feet stay planted. Linear in yaw and pitch
-    above the legs, so a bilinear blend of grid poses is the pose in between."""
+    pelvis, spine, chest, neck and head, the feet stay planted. `aim_pose` corrects
+    the inputs so that the arms point exactly at the named direction."""
     yaw, pitch = math.radians(yaw_deg), math.radians(pitch_deg)
     p = stand_params(b)
     p["root.ry"] = 0.10 * yaw
@@ -786,14 +803,37 @@ def aim_params(b: Body, yaw_deg: float, pitch_deg: float) -> Params:
     p["chest.rx"] = -0.20 * pitch
     p["neck.rx"] = -0.40 * pitch
     p["head.rx"] = -0.25 * pitch
+    elbow = 0.2
+    # the bent elbow lifts the shoulder→wrist line by this much above the upper arm
+    lift = math.atan2(b.forearm * math.sin(elbow), b.upper_arm + b.forearm * math.cos(elbow))
     for side in SIDES:
         sg = SIGN[side]
-        p[f"shoulder_{side}.rx"] = -1.45 - 0.65 * pitch
+        p[f"shoulder_{side}.rx"] = -(math.pi / 2 - lift) - 0.65 * pitch
         p[f"shoulder_{side}.ry"] = -sg * 0.3 + 0.40 * yaw
         p[f"shoulder_{side}.rz"] = 0.0
-        p[f"elbow_{side}.rx"] = -0.2
+        p[f"elbow_{side}.rx"] = -elbow
         p[f"wrist_{side}.rz"] = 0.0
     return p
+
+
+def aim_direction(rig: Rig, v: np.ndarray) -> tuple[float, float]:
+    """(yaw, pitch) in degrees of the arms (shoulder → wrist, both arms summed)."""
+    world = rig.world(v)
+    at = {s.name: world[i][1] for i, s in enumerate(rig.joints)}
+    d = (at["wrist_l"] - at["shoulder_l"]) + (at["wrist_r"] - at["shoulder_r"])
+    return math.degrees(math.atan2(d[0], d[2])), math.degrees(math.atan2(d[1], math.hypot(d[0], d[2])))
+
+
+def aim_pose(rig: Rig, yaw: float, pitch: float, rounds: int = 12) -> np.ndarray:
+    """The aim pose whose arms point exactly at (yaw, pitch): the twist and pitch shared
+    by joints that also bend mix the two, so the inputs are corrected until they do."""
+    y_in, p_in = float(yaw), float(pitch)
+    for _ in range(rounds):
+        v = build_pose(rig, aim_params(rig.body, y_in, p_in))
+        y_out, p_out = aim_direction(rig, v)
+        y_in += yaw - y_out
+        p_in += pitch - p_out
+    return build_pose(rig, aim_params(rig.body, y_in, p_in))
 
 
 # ----------------------------------------------------------------------------- all clips
@@ -840,6 +880,7 @@ def make_clips(rig: Rig) -> tuple[list[AnimClip], dict[str, float]]:
                 def turn_at(t: float, sign=sign, g=g, pelvis=pelvis) -> np.ndarray:
                     p = gait_params(b, g, t, pelvis)
                     p["root.rz"] -= sign * 0.14          # lean into the turn (left is -rz)
+                    p["root.ty"] -= 0.015                # the tilted pelvis lifts one hip: keep the reach
                     p["root.ry"] += sign * 0.10
                     p["root.tx"] += sign * 0.02
                     p["spine.rz"] += sign * 0.04
@@ -856,7 +897,7 @@ def make_clips(rig: Rig) -> tuple[list[AnimClip], dict[str, float]]:
     # aim grid: 7 yaws × 3 pitches, single poses
     for pitch in AIM_PITCHES:
         for yaw in AIM_YAWS:
-            clips.append(pose_clip(aim_label(yaw, pitch), rig, build_pose(rig, aim_params(b, yaw, pitch))))
+            clips.append(pose_clip(aim_label(yaw, pitch), rig, aim_pose(rig, yaw, pitch)))
 
     # the lecture's complex jump: stand2crouch, crouch, takeoff, hop, float, land
     crouch = crouch_params(b, 1.0)
