@@ -12,6 +12,10 @@ Three passes, all over arrays:
 3. *evaluate*, bottom-up: each op computes only its needed rows (gathered when they are
    not all of them); rows it skips keep finite filler and weight 0.
 
+Machine ops are always needed on all of their scope's rows (their last pose is the
+frozen snapshot an interrupted fade starts from, which must not depend on pruning);
+their inputs — the states' bodies — are pruned inside as usual.
+
 Pruning cannot change a result: H6's blend functions never read an input on a row
 where its effective coefficient or weight is 0, and rows with t = 0 or 1 are exact
 copies, so pruned and unpruned runs are identical bit for bit (tested).
@@ -54,6 +58,11 @@ def evaluate_scope(st: RuntimeState, scope_id: int, rows: np.ndarray) -> tuple[P
     need: list[np.ndarray | None] = [None] * len(ops)
     if st.prune:
         need[scope.output] = ones
+        # Machines are evaluated even where their weight is 0: their last pose is the
+        # snapshot a later interrupted fade starts from, so it must not depend on pruning.
+        for i, op in enumerate(ops):
+            if isinstance(op, MachineOp):
+                need[i] = ones
         for i in range(len(ops) - 1, -1, -1):
             ni = need[i]
             if ni is None:
