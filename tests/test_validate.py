@@ -318,3 +318,11 @@ def test_unknown_channels_of_a_bvh_clip_are_listed():
     result = validate_file(CORPUS / "clip_unknown_channel.yaml", [ASSETS])
     err = next(d for d in result.diagnostics if d.code == "clip-unknown-channel")
     assert "tail.rz, tail.rx, tail.ry" in err.message and "tiny" in err.message
+
+
+def test_docs_list_every_code_with_its_fix():
+    text = (TESTS.parent / "docs" / "validation.md").read_text()
+    for code, info in all_codes().items():
+        row = next((line for line in text.splitlines() if line.startswith(f"| `{code}` |")), None)
+        assert row is not None, f"docs/validation.md lacks a row for {code}"
+        assert info.fix.replace("|", "\\|") in row, code

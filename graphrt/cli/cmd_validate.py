@@ -29,6 +29,7 @@ from ..diagnostics import Diagnostic, Severity
 
 DOCUMENT_SUFFIXES = (".yaml", ".yml", ".json")
 JSON_VERSION = 1
+PARALLEL_FROM = 64      # below this many files, one process is faster than starting workers
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -39,6 +40,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--list-codes", action="store_true", help="print the catalogue of codes and exit")
     parser.add_argument("--format", choices=("text", "json", "github"), default="text",
                         help="output format (default: text)")
+    parser.add_argument("--jobs", type=int, default=0, metavar="N",
+                        help="worker processes for many files (default: one per CPU when there are "
+                             f"{PARALLEL_FROM}+ files; 1: none)")
 
 
 def _usage(message: str) -> int:
@@ -93,18 +97,9 @@ def run(args: argparse.Namespace) -> int:
     if problem is not None:
         return _usage(problem)
 
-    from ..compile.validate import validate_file
-    reports = []
-    for f in files:
-        try:
-            result = validate_file(f, args.root)
-            diags = result.diagnostics
-        except Exception as exc:  # a bug of ours must not print a traceback
-            diags = [Diagnostic("internal-error", f"graphrt failed while validating this file: "
-                                f"{type(exc).__name__}: {exc}", file=str(f),
-                                hint="please report it with the file")]
-        failed = any(d.is_error or args.strict for d in diags)
-        reports.append((str(f), not failed, diags))
+    if args.jobs < 0:
+        return _usage("--jobs must be 0 (automatic) or more")
+    reports = validate_all(files, args.root, args.strict, args.jobs)
 
     out = sys.stdout
     if args.format == "json":
@@ -116,6 +111,39 @@ def run(args: argparse.Namespace) -> int:
                 out.write((github_line(d) if args.format == "github" else d.format()) + "\n")
         out.write(summary_line(reports) + "\n")
     return 0 if all(ok for _f, ok, _d in reports) else 1
+
+
+def validate_one(path: Path, roots: list[str], strict: bool) -> tuple[str, bool, list[Diagnostic]]:
+    """(file, passed, diagnostics) for one document; never raises."""
+    from ..compile.validate import validate_file
+    try:
+        diags = validate_file(path, roots).diagnostics
+    except Exception as exc:  # a bug of ours must not print a traceback
+        diags = [Diagnostic("internal-error", f"graphrt failed while validating this file: "
+                            f"{type(exc).__name__}: {exc}", file=str(path),
+                            hint="please report it with the file")]
+    failed = any(d.is_error or strict for d in diags)
+    return str(path), not failed, diags
+
+
+def validate_all(files: list[Path], roots: list[str], strict: bool, jobs: int = 0) -> list:
+    """Reports for `files`, in order. Many files are spread over worker processes (each
+    keeps its own asset cache); `jobs` 0 picks one per CPU from PARALLEL_FROM files on."""
+    workers = jobs or (os.cpu_count() or 1)
+    if jobs == 0 and len(files) < PARALLEL_FROM:
+        workers = 1
+    workers = min(workers, len(files))
+    if workers <= 1:
+        return [validate_one(f, roots, strict) for f in files]
+    import concurrent.futures
+    import functools
+    chunk = max(1, len(files) // (workers * 4))
+    try:
+        with concurrent.futures.ProcessPoolExecutor(max_workers=workers) as pool:
+            return list(pool.map(functools.partial(validate_one, roots=roots, strict=strict), files,
+                                 chunksize=chunk))
+    except (OSError, concurrent.futures.process.BrokenProcessPool):
+        return [validate_one(f, roots, strict) for f in files]    # no processes here: do it inline
 
 
 def _counts(reports) -> dict:

@@ -133,6 +133,45 @@ SEMANTIC_CODES: dict[str, CodeInfo] = {c.code: c for c in (
 )}
 
 
+DOCUMENT_CODE_FIXES: dict[str, str] = {
+    "unreadable-file": "check the path and the file's permissions",
+    "too-large": "split the document, or raise the limit (graphrt.document.limits.Limits)",
+    "binary-file": "save the document as YAML or JSON text",
+    "invalid-utf8": "save the file as UTF-8",
+    "empty-document": "start the file with `graphrt: 1`",
+    "multiple-documents": "keep one document per file: remove the `---` and what follows, or split the file",
+    "not-a-mapping": "write the document as keys: `graphrt: 1`, `nodes: ...`, `output: ...`",
+    "yaml-syntax": "fix the YAML at the position given (indentation, an unclosed bracket or quote)",
+    "json-syntax": "fix the JSON at the position given (JSON allows no comments, trailing commas or NaN)",
+    "duplicate-key": "remove or rename one of the two keys",
+    "complex-key": "use a plain name as the key",
+    "unknown-tag": "remove the tag: values are plain strings, numbers, booleans, lists and mappings",
+    "undefined-alias": "define the anchor (&name) before the alias (*name), or write the value out",
+    "recursive-alias": "an anchored value may not contain its own alias: write the value out",
+    "too-deep": "flatten the nesting (graph documents need fewer than 10 levels)",
+    "too-many-values": "split the document; check for aliases that multiply values",
+    "too-many-aliases": "write the values out instead of using so many aliases",
+    "alias-bomb": "remove the nested aliases: they expand to an enormous document",
+    "too-long-string": "shorten the string (expressions and names are short)",
+    "too-many-nodes": "split the graph into several documents",
+    "bad-number": "write a number of ordinary size",
+    "unsupported-version": "write `graphrt: 1`",
+    "unknown-key": "fix the key's spelling (the hint suggests one) or remove it",
+    "missing-key": "add the key the message names",
+    "wrong-type": "give a value of the type the message names",
+    "bad-value": "use one of the allowed values (the hint suggests one)",
+    "unknown-node-type": "use a node type of the format (docs/format.md)",
+    "conflicting-keys": "keep only one of the keys",
+    "expr-syntax": "fix the expression at the column given (docs/expressions.md)",
+    "expr-too-long": "simplify the expression, or compute it from several parameters",
+    "unknown-name": "declare the parameter under `parameters:` or fix the name",
+    "unknown-function": "use one of clamp min max abs lerp smoothstep",
+    "expr-arity": "give the function its number of arguments",
+    "expr-type": "compare numbers to get a condition (`speed < 0.1`); use numbers where a value is needed",
+}
+"""How to fix each of the reader's codes (the reader's catalogue gives examples only)."""
+
+
 def document_codes() -> dict[str, CodeInfo]:
     """The reader's codes (syntax, schema, limits), from `graphrt.document.codes`."""
     try:
@@ -150,8 +189,8 @@ def _as_code_infos(module) -> Iterable[CodeInfo]:
         severity = get("severity", "error")
         severity = Severity(getattr(severity, "value", severity))
         yield CodeInfo(code=code, severity=severity, summary=get("summary", "") or "",
-                       example=get("example", "") or "", fix=get("fix", "") or "",
-                       origin="document")
+                       example=get("example", "") or "",
+                       fix=get("fix", "") or DOCUMENT_CODE_FIXES.get(code, ""), origin="document")
 
 
 def all_codes() -> dict[str, CodeInfo]:

@@ -92,6 +92,7 @@ from typing import Any, Iterable, Iterator
 import networkx as nx
 
 from ..document import models as m
+from .expressions import names_or_none
 
 GRAPH = "graph"
 SUBGRAPH = "subgraph"
@@ -144,7 +145,6 @@ class Unresolved:
 def expression_names(source: Any) -> frozenset[str] | None:
     """The variable names an expression reads, or None when it does not parse (cached:
     a thousand documents share their expressions)."""
-    from .expressions import names_or_none
     return names_or_none(source)
 
 
@@ -233,6 +233,22 @@ class _Builder:
         self.unresolved: list[Unresolved] = []
         self.params = doc.parameters
         self.clip_events = {name: frozenset(c.markers) | frozenset(c.events) for name, c in doc.clips.items()}
+        # Nodes and edges go straight into the graph's adjacency dicts (networkx's own
+        # storage layout for a MultiDiGraph: _node, _succ[u][v][key], _pred[v][u][key]);
+        # add_node/add_edge cost ~10 µs a call in bookkeeping, which is most of the build
+        # time of a 200-node document.
+        self.attrs: dict[str, dict] = self.g._node
+        self._succ: dict = self.g._succ
+        self._pred: dict = self.g._pred
+
+    def node(self, nid: str, **attrs: Any) -> None:
+        self.attrs[nid] = attrs
+        self._succ[nid] = {}
+        self._pred[nid] = {}
+
+    def edge(self, u: str, v: str, key: str, **attrs: Any) -> None:
+        self._succ[u].setdefault(v, {})[key] = attrs
+        self._pred[v].setdefault(u, {})[key] = attrs
 
     # values ---------------------------------------------------------------------------
     def add_values(self) -> None:
@@ -240,14 +256,14 @@ class _Builder:
         self.scopes[PARAMETERS_SCOPE] = scope
         for name, p in self.params.items():
             nid = f"parameters/{name}"
-            self.g.add_node(nid, kind="parameter", scope=PARAMETERS_SCOPE, name=name, type=p.type,
+            self.node(nid, kind="parameter", scope=PARAMETERS_SCOPE, name=name, type=p.type,
                             output=p.type, spec=p, path=("parameters", name), exprs={}, sends=frozenset())
             scope.nodes.append(nid)
         for name, typ in BUILTINS.items():
             nid = f"parameters/{name}"
             if name in self.params:
                 continue          # a parameter of that name shadows the built-in (validator warns)
-            self.g.add_node(nid, kind="builtin", scope=PARAMETERS_SCOPE, name=name, type=typ,
+            self.node(nid, kind="builtin", scope=PARAMETERS_SCOPE, name=name, type=typ,
                             output=typ, spec=None, path=(), exprs={}, sends=frozenset())
             scope.nodes.append(nid)
 
@@ -263,8 +279,8 @@ class _Builder:
         for name in sorted(names):
             nid = f"parameters/{name}"
             if self.g.has_node(nid):
-                self.g.add_edge(nid, consumer, key=port, kind=DATA, port=port,
-                                type=self.g.nodes[nid]["output"], path=path)
+                self.edge(nid, consumer, port, kind=DATA, port=port,
+                                type=self.attrs[nid]["output"], path=path)
             elif local_nodes is not None and name in local_nodes:
                 self.unresolved.append(Unresolved("value-port-node", name, path, scope,
                                                   node=consumer, port=port))
@@ -295,7 +311,7 @@ class _Builder:
     def link_pose(self, scope: Scope, consumer: str, port: str, ref: str, path: tuple,
                   nodes: dict[str, m.NodeSpec]) -> None:
         if ref in nodes:
-            self.g.add_edge(_node_id(scope.id, ref), consumer, key=port, kind=DATA, port=port,
+            self.edge(_node_id(scope.id, ref), consumer, port, kind=DATA, port=port,
                             type=POSE, path=path)
         elif ref in self.params or ref in BUILTINS or self.is_value_expression(ref):
             # a parameter, or an expression (`0.5`, `speed * 2`) where a node belongs
@@ -326,7 +342,7 @@ class _Builder:
             attrs["target"] = self.use_graph(scope.id, nid, spec.graph, path + ("graph",))
         elif spec.type == "state_machine":
             attrs["target"] = self.use_machine(scope.id, nid, spec.machine, path + ("machine",))
-        self.g.add_node(nid, **attrs)
+        self.node(nid, **attrs)
         scope.nodes.append(nid)
 
     def player_sends(self, clip: str, end: str, event: str) -> frozenset[str]:
@@ -363,7 +379,7 @@ class _Builder:
         scope = Scope(sid, MACHINE, mname, mpath, output=any_id)
         self.scopes[sid] = scope
         self.includes.add_node(sid)
-        self.g.add_node(any_id, kind="any", scope=sid, name="*", type="any", output=None, spec=None,
+        self.node(any_id, kind="any", scope=sid, name="*", type="any", output=None, spec=None,
                         path=mpath + ("transitions",), exprs={}, sends=frozenset())
         scope.nodes.append(any_id)
         for sname, state in spec.states.items():
@@ -382,7 +398,7 @@ class _Builder:
                 self.unresolved.append(Unresolved("state", tr.to, tpath + ("to",), sid, tuple(spec.states)))
                 ok = False
             if ok:
-                self.g.add_edge(src, f"{sid}/states/{tr.to}", key=f"transitions[{i}]", kind=TRANSITION,
+                self.edge(src, f"{sid}/states/{tr.to}", f"transitions[{i}]", kind=TRANSITION,
                                 port=f"transitions[{i}]", type="event" if tr.on else "bool", path=tpath,
                                 index=i, spec=tr, on=tr.on, when=tr.when,
                                 fade=tr.fade if tr.fade is not None else spec.fade, is_global=tr.from_ == "*")
@@ -413,7 +429,7 @@ class _Builder:
             body_spec = m.PoseNode.model_construct(type="pose", rest=True, clip=None, time=None, values=None)
         exprs = {p: v for p, v, _w, _s in action_inputs(state.on_enter, "on_enter", self.params)}
         exprs.update({p: v for p, v, _w, _s in action_inputs(state.on_exit, "on_exit", self.params)})
-        self.g.add_node(state_id, kind="state", scope=sid, name=sname, type=what, output=POSE, spec=state,
+        self.node(state_id, kind="state", scope=sid, name=sname, type=what, output=POSE, spec=state,
                         path=spath, machine=mname, body=body_sid, initial=initial, final=state.final,
                         history=state.history, exprs=exprs, sends=frozenset())
         scope.nodes.append(state_id)
@@ -423,10 +439,10 @@ class _Builder:
         key = {"clip": "clip", "graph": "graph", "machine": "machine"}.get(what)
         self.add_node(body, body_id, sname, body_spec, spath if key is None else spath)
         # the body node's path is the state's; its reference keys sit at spath + (key,)
-        self.g.nodes[body_id]["exprs"] = {"rate": state.rate} if what == "clip" else {}
+        self.attrs[body_id]["exprs"] = {"rate": state.rate} if what == "clip" else {}
         if what == "clip":
             self.link_values(body_id, body_sid, "rate", state.rate, spath + ("rate",), None)
-        self.g.add_edge(body_id, state_id, key="pose", kind=BODY, port="pose", type=POSE, path=spath)
+        self.edge(body_id, state_id, "pose", kind=BODY, port="pose", type=POSE, path=spath)
         for prefix, action in (("on_enter", state.on_enter), ("on_exit", state.on_exit)):
             for port, value, _want, suffix in action_inputs(action, prefix, self.params):
                 self.link_values(state_id, sid, port, value, spath + suffix, None)
@@ -445,7 +461,7 @@ class _Builder:
                 return frozenset()
             sc = self.scopes[sid]
             if sc.kind == MACHINE:
-                finals = [n for n in sc.nodes if self.g.nodes[n].get("final")]
+                finals = [n for n in sc.nodes if self.attrs[n].get("final")]
                 out = frozenset({"END"}) if finals else frozenset()
             else:
                 acc: set[str] = set()
@@ -456,7 +472,7 @@ class _Builder:
             return out
 
         def node_sends(nid: str, stack: tuple) -> frozenset[str]:
-            a = self.g.nodes[nid]
+            a = self.attrs[nid]
             target = a.get("target")
             if a["kind"] == "node" and a["type"] == "graph" and target:
                 return scope_sends(target, stack)
@@ -471,15 +487,15 @@ class _Builder:
             target = self.scopes[a["target"]]
             recursive_use = a["scope"] in recursive and a["target"] in recursive
             if target.output and not recursive_use:
-                self.g.add_edge(target.output, nid, key="include", kind=INCLUDE, port="include",
+                self.edge(target.output, nid, "include", kind=INCLUDE, port="include",
                                 type=POSE, path=a["path"])
         for sid, sc in self.scopes.items():
             if sc.kind != STATE:
                 continue
             body_id, state_id = sc.output, f"{sid}"
-            sends = self.g.nodes[body_id]["sends"]
+            sends = self.attrs[body_id]["sends"]
             if sends:
-                self.g.add_edge(body_id, state_id, key="events", kind=EVENT, port="events", type="event",
+                self.edge(body_id, state_id, "events", kind=EVENT, port="events", type="event",
                                 path=sc.path, events=sends)
 
 
@@ -519,19 +535,28 @@ def data_edges(dag: nx.MultiDiGraph) -> Iterator[tuple[str, str, dict]]:
 
 def inputs_of(dag: nx.MultiDiGraph, node: str, *, kind: str = DATA) -> list[tuple[str, str, dict]]:
     """(port, source node, edge attributes) of `node`'s incoming edges of `kind`."""
-    return [(d["port"], u, d) for u, _v, d in dag.in_edges(node, data=True) if d["kind"] == kind]
+    return [(d["port"], u, d) for u, keyed in dag.pred[node].items() for d in keyed.values()
+            if d["kind"] == kind]
+
+
+def _data_preds(dag: nx.MultiDiGraph, scope: str) -> tuple[list[str], dict[str, list[str]]]:
+    """Members of `scope` in document order and, for each, the members it reads (data
+    edges, ports merged). Reads the adjacency directly: these queries run for every
+    document validated."""
+    members = dag.graph["scopes"][scope].nodes
+    member_set = set(members)
+    pred = dag.pred
+    preds = {n: [u for u, keyed in pred[n].items() if u in member_set
+                 and any(d["kind"] == DATA for d in keyed.values())] for n in members}
+    return members, preds
 
 
 def dataflow_subgraph(dag: nx.MultiDiGraph, scope: str) -> nx.DiGraph:
     """The nodes of `scope` and the data edges among them (a DiGraph: ports merged)."""
-    members = dag.graph["scopes"][scope].nodes
-    member_set = set(members)
+    members, preds = _data_preds(dag, scope)
     sub = nx.DiGraph()
     sub.add_nodes_from(members)
-    for n in members:
-        for u, _v, d in dag.in_edges(n, data=True):
-            if d["kind"] == DATA and u in member_set:
-                sub.add_edge(u, n)
+    sub.add_edges_from((u, n) for n in members for u in preds[n])
     return sub
 
 
@@ -539,17 +564,45 @@ def topological_order(dag: nx.MultiDiGraph, scope: str) -> list[str]:
     """The nodes of `scope`, each after every node of the scope it reads (data edges only;
     ties in document order). Raises `networkx.NetworkXUnfeasible` on a dataflow cycle
     (validation reports those first)."""
-    sub = dataflow_subgraph(dag, scope)
-    order = {n: i for i, n in enumerate(dag.graph["scopes"][scope].nodes)}
-    return list(nx.lexicographical_topological_sort(sub, key=order.__getitem__))
+    order = _kahn(*_data_preds(dag, scope))
+    if order is None:
+        raise nx.NetworkXUnfeasible(f"scope {scope!r} has a dataflow cycle")
+    return order
+
+
+def _kahn(members: list[str], preds: dict[str, list[str]]) -> list[str] | None:
+    """Topological order with ties in document order; None when there is a cycle."""
+    import heapq
+    rank = {n: i for i, n in enumerate(members)}
+    waiting = {n: len(set(p)) for n, p in preds.items()}
+    users: dict[str, list[str]] = {n: [] for n in members}
+    for n, ps in preds.items():
+        for u in set(ps):
+            users[u].append(n)
+    ready = [rank[n] for n, k in waiting.items() if k == 0]
+    heapq.heapify(ready)
+    out = []
+    while ready:
+        n = members[heapq.heappop(ready)]
+        out.append(n)
+        for v in users[n]:
+            waiting[v] -= 1
+            if waiting[v] == 0:
+                heapq.heappush(ready, rank[v])
+    return out if len(out) == len(members) else None
 
 
 def dataflow_cycles(dag: nx.MultiDiGraph, scope: str) -> list[list[str]]:
     """Each dataflow loop of `scope` once, as the list of node ids around it (one cycle
-    per strongly connected component, plus self loops)."""
-    sub = dataflow_subgraph(dag, scope)
+    per strongly connected component, plus self loops), in dataflow direction."""
+    members, preds = _data_preds(dag, scope)
+    if _kahn(members, preds) is not None:
+        return []                      # the common case, without building a subgraph
+    sub = nx.DiGraph()
+    sub.add_nodes_from(members)
+    sub.add_edges_from((u, n) for n in members for u in preds[n])
     out = []
-    order = {n: i for i, n in enumerate(dag.graph["scopes"][scope].nodes)}
+    order = {n: i for i, n in enumerate(members)}
     for comp in nx.strongly_connected_components(sub):
         if len(comp) == 1:
             (n,) = comp
@@ -584,14 +637,18 @@ def include_cycles(dag: nx.MultiDiGraph) -> list[list[str]]:
 def dependencies(dag: nx.MultiDiGraph, node: str, *, transitive: bool = True) -> set[str]:
     """The nodes `node` reads through data edges (parameters included); with
     `transitive`, everything upstream of it in its scope and the value nodes."""
+    pred = dag.pred
+
+    def reads(n: str) -> list[str]:
+        return [u for u, keyed in pred[n].items() if any(d["kind"] == DATA for d in keyed.values())]
+
     if not transitive:
-        return {u for u, _v, d in dag.in_edges(node, data=True) if d["kind"] == DATA}
+        return set(reads(node))
     seen: set[str] = set()
     stack = [node]
     while stack:
-        n = stack.pop()
-        for u, _v, d in dag.in_edges(n, data=True):
-            if d["kind"] == DATA and u not in seen:
+        for u in reads(stack.pop()):
+            if u not in seen:
                 seen.add(u)
                 stack.append(u)
     return seen

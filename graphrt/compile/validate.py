@@ -304,11 +304,16 @@ class _Checker:
         mark = self.marks.within(path, offset) if offset is not None else self.marks.locate(path)
         return Diagnostic(code, message, Severity.ERROR, self.file, mark.line, mark.column, path, hint)
 
-    def local_node_names(self, nid: str) -> set[str]:
-        scope = self.scopes.get(self.dag.nodes[nid]["scope"]) if nid in self.dag else None
-        if scope is None or scope.kind not in (D.GRAPH, D.SUBGRAPH):
-            return set()
-        return {self.dag.nodes[n]["name"] for n in scope.nodes}
+    def local_node_names(self, nid: str) -> frozenset[str]:
+        """Names of the nodes of `nid`'s graph scope (empty for machines and states)."""
+        attrs = self.dag.nodes.get(nid)
+        sid = attrs["scope"] if attrs is not None else None
+        cache = self.__dict__.setdefault("_local_names", {})
+        if sid not in cache:
+            scope = self.scopes.get(sid)
+            cache[sid] = frozenset() if scope is None or scope.kind not in (D.GRAPH, D.SUBGRAPH) else \
+                frozenset(self.dag.nodes[n]["name"] for n in scope.nodes)
+        return cache[sid]
 
     def check_machine_context(self, nid: str, names: list[str], path: tuple, value: Any) -> None:
         scope_id = self.dag.nodes[nid]["scope"] if nid in self.dag else ""
