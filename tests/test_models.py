@@ -391,3 +391,38 @@ def test_every_code_the_reader_emits_is_catalogued():
     assert emitted <= set(codes.CODES), emitted - set(codes.CODES)
     for code, info in codes.CODES.items():
         assert info.summary and f"[{code}]" in info.example, code
+
+
+def big_document(n_nodes: int = 200) -> str:
+    """A document with `n_nodes` graph nodes (clips, a dissolve chain, a machine): the
+    benchmark size of issue 3. Also used by the reading benchmark in the closing notes."""
+    lines = ["# yaml-language-server: $schema=../schemas/graph.schema.json", "graphrt: 1",
+             "name: big", "rig: rigs/hero.skel", "clips:"]
+    lines += [f"  c{i}: {{source: clips/c{i}.anim, sync: {{offset: 0.1}}, velocity: 1.4, "
+              f"markers: {{left_foot_down: [0.12], right_foot_down: [0.62]}}}}" for i in range(20)]
+    lines += ["parameters:", "  speed: {type: float, default: 0.0, min: 0.0, max: 6.0}",
+              "  armed: {type: bool, default: false}", "events: [JUMP_PRESS, DIE]", "nodes:"]
+    players = n_nodes // 2
+    lines += [f"  p{i}: {{type: clip, clip: c{i % 20}, rate: 1.0, end: loop}}" for i in range(players)]
+    for i in range(n_nodes - players - 1):
+        a = "p0" if i == 0 else f"d{i - 1}"
+        lines.append(f'  d{i}: {{type: dissolve, a: {a}, b: p{(i + 1) % players}, '
+                     f't: "clamp((speed - 1.4) / 2.0, 0, 1)", sync: true}}')
+    lines += ["  main: {type: state_machine, machine: m}", "output: main", "machines:", "  m:",
+              "    initial: s0", "    states:"]
+    lines += [f"      s{i}: {{clip: c{i}, end: event, on_enter: {{set: {{speed: 1.0}}}}}}" for i in range(10)]
+    lines.append("    transitions:")
+    for i in range(10):
+        lines.append(f"      - {{from: s{i}, on: END, to: s{(i + 1) % 10}, fade: 0.2}}")
+        lines.append(f'      - {{from: s{i}, when: "speed < 0.1", to: s0, fade: 0.25}}')
+    return "\n".join(lines) + "\n"
+
+
+def test_a_200_node_document_reads_with_a_mark_for_every_node():
+    text = big_document(200)
+    result = read(text, "big.yaml")
+    assert result.ok and len(result.document.nodes) == 200
+    lines = text.splitlines()
+    for name in result.document.nodes:
+        mark = result.marks.key(("nodes", name))
+        assert lines[mark.line - 1][mark.column - 1:].startswith(f"{name}:")
