@@ -147,11 +147,17 @@ class _Group:
     seg_inv: np.ndarray      # 1 / (t_{k+1} − t_k); 0 for the last key's segment
     ch_row: np.ndarray       # (g,) flat index of each channel's segment 0
     coef: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]   # flat per channel: c3, c2, c1, c0
-    ch_first: np.ndarray     # (g,) per channel, for linear continuation
-    ch_last: np.ndarray
-    slope_in: np.ndarray     # (g,) zero unless that side is linear
+    # Channels with a linear side: their columns in the group, first/last key, end slopes
+    # (0 on a side that is not linear).
+    sloped: np.ndarray
+    sloped_first: np.ndarray
+    sloped_last: np.ndarray
+    slope_in: np.ndarray
     slope_out: np.ndarray
-    offset_in: np.ndarray    # (g,) zero unless that side is cycle_offset
+    # Channels with a cycle_offset side: their columns, key sets and offsets per period.
+    offset: np.ndarray
+    offset_keyset: np.ndarray
+    offset_in: np.ndarray
     offset_out: np.ndarray
 
     @classmethod
@@ -185,6 +191,9 @@ class _Group:
         def per(attr: str) -> np.ndarray:
             return np.array([getattr(ch, attr) for ch in channels])
 
+        sloped = np.flatnonzero((per("slope_in") != 0) | (per("slope_out") != 0))
+        offset = np.flatnonzero((per("offset_in") != 0) | (per("offset_out") != 0))
+
         return cls(
             class_in=class_in, class_out=class_out, columns=np.asarray(columns, dtype=np.intp),
             keyset=keyset, gather=not (u == g or u == 1),
@@ -193,45 +202,44 @@ class _Group:
             search=search.reshape(-1), seg_t0=seg_t0.reshape(-1), seg_inv=seg_inv.reshape(-1),
             ch_row=np.arange(g, dtype=np.intp) * stride,
             coef=tuple(np.ascontiguousarray(c.reshape(-1)) for c in coef),
-            ch_first=per("first"), ch_last=per("last"),
-            slope_in=per("slope_in"), slope_out=per("slope_out"),
-            offset_in=per("offset_in"), offset_out=per("offset_out"),
+            sloped=sloped, sloped_first=per("first")[sloped], sloped_last=per("last")[sloped],
+            slope_in=per("slope_in")[sloped], slope_out=per("slope_out")[sloped],
+            offset=offset, offset_keyset=keyset[offset],
+            offset_in=per("offset_in")[offset], offset_out=per("offset_out")[offset],
         )
 
     # -- sampling ------------------------------------------------------------------------
     def sample(self, t: np.ndarray) -> np.ndarray:
         """Values (T, g) at times t of shape (T, 1)."""
-        local, before_periods, after_periods = self._local_time(t)
+        local, periods, before, after = self._local_time(t)
         seg, u = self._segments(local)
         if self.gather:          # key-set columns → channel columns (np.take keeps C order)
-            seg = np.take(seg, self.keyset, axis=1)
-            u = np.take(u, self.keyset, axis=1)
+            seg = seg.take(self.keyset, axis=1)
+            u = u.take(self.keyset, axis=1)
         index = seg + self.ch_row
         c3, c2, c1, c0 = self.coef
         value = c3[index]
         term = np.empty_like(value)
         for c in (c2, c1, c0):                               # Horner: ((c3·u + c2)·u + c1)·u + c0
             value *= u
-            np.take(c, index, out=term)
+            c.take(index, out=term)
             value += term
-        if before_periods is not None:                       # cycle_offset: whole periods of travel
-            for periods, offset in ((before_periods, self.offset_in), (after_periods, self.offset_out)):
-                if offset.any():
-                    np.multiply(np.take(periods, self.keyset, axis=1) if self.gather else periods, offset,
-                                out=term)
-                    value += term
-        if self.slope_in.any():                              # linear: continue along the end slopes
-            value += np.minimum(t - self.ch_first, 0.0) * self.slope_in
-        if self.slope_out.any():
-            value += np.maximum(t - self.ch_last, 0.0) * self.slope_out
+        if self.offset.size:                                 # cycle_offset: whole periods of travel
+            ks = self.offset_keyset
+            per_period = np.where(before[:, ks], self.offset_in, self.offset_out)
+            value[:, self.offset] += periods[:, ks] * per_period      # periods is 0 inside the span
+        if self.sloped.size:                                 # linear: continue along the end slopes
+            value[:, self.sloped] += (np.minimum(t - self.sloped_first, 0.0) * self.slope_in
+                                      + np.maximum(t - self.sloped_last, 0.0) * self.slope_out)
         return value
 
     def _local_time(self, t: np.ndarray):
-        """Each (time, key set) mapped into the key set's span (T, u), and for cyclic
-        groups the signed whole periods before / after the span (None otherwise)."""
+        """Each (time, key set) mapped into the key set's span (T, u); for cyclic groups
+        also the signed whole periods outside the span and the before / after masks
+        (None for clamp groups)."""
         first, last = self.first, self.last
         if self.class_in == _CLAMP and self.class_out == _CLAMP:
-            return np.clip(t, first, last), None, None
+            return np.minimum(np.maximum(t, first), last), None, None, None
         d = t - first
         before = d < 0.0
         after = t > last
@@ -241,7 +249,8 @@ class _Group:
         periods *= outside                                   # 0 inside the span
         phase = periods * self.span
         np.subtract(d, phase, out=phase)
-        np.clip(phase, 0.0, self.span, out=phase)            # rounding at period ends
+        np.maximum(phase, 0.0, out=phase)                    # rounding at period ends
+        np.minimum(phase, self.span, out=phase)
         if _BOUNCE in (self.class_in, self.class_out):
             odd = np.floor(periods * 0.5) * 2.0 != periods
             if self.class_in != self.class_out:
@@ -251,27 +260,29 @@ class _Group:
         local += first
         np.copyto(local, t, where=~outside)                  # exact times inside the span
         if self.class_in == _CLAMP:
-            np.copyto(local, np.broadcast_to(first, local.shape), where=before)
+            np.copyto(local, first, where=before)
         if self.class_out == _CLAMP:
-            np.copyto(local, np.broadcast_to(last, local.shape), where=after)
-        return local, periods * before, periods * after
+            np.copyto(local, last, where=after)
+        return local, periods, before, after
 
     def _segments(self, local: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Segment index (relative to its key set's row) and u in [0, 1) for `local` (T, u):
         a branchless binary search, log2(K) steps of one gather and one compare."""
-        seg = np.broadcast_to(self.ks_row, local.shape).copy()
+        seg = np.empty(local.shape, dtype=np.intp)
+        seg[...] = self.ks_row
         if self.steps:
             probe = np.empty_like(seg)
             key = np.empty_like(local)
             hit = np.empty(local.shape, dtype=bool)
             for step in self.steps:                          # log2(K) steps, not a loop over data
                 np.add(seg, step, out=probe)
-                np.take(self.search, probe, out=key)
+                self.search.take(probe, out=key)
                 np.less_equal(key, local, out=hit)
                 np.copyto(seg, probe, where=hit)
-        u = local - self.seg_t0[seg]
-        u *= self.seg_inv[seg]
-        np.clip(u, 0.0, 1.0, out=u)
+        u = local - self.seg_t0.take(seg)
+        u *= self.seg_inv.take(seg)
+        np.maximum(u, 0.0, out=u)
+        np.minimum(u, 1.0, out=u)
         seg -= self.ks_row
         return seg, u
 
