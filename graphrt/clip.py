@@ -164,7 +164,7 @@ class Clip:
         """`bind` for an explicit layout: names in pose order and their rest values
         (None: zeros and identity quaternions)."""
         float_names, quat_names = tuple(float_names), tuple(quat_names)
-        problems = [d for d in self._unknown_channels(set(float_names), set(quat_names))]
+        problems = self._unknown_channels(set(float_names), set(quat_names))
         float_tracks, quat_tracks = self.float_tracks, self.quat_tracks
         if problems and strict:
             raise FormatError(problems)
