@@ -218,6 +218,7 @@ def transition_label(d: dict) -> str:
 PAD = 14.0           # inside a frame
 GAP_X = 70.0         # between layers
 GAP_Y = 16.0         # between boxes of a layer
+WAYPOINT = 6.0       # the slot a long edge takes in a layer it passes
 LINE = 14.0          # text line height
 TITLE = 22.0
 
@@ -300,6 +301,7 @@ class Frame:
     output: str | None = None
     initial: str | None = None
     any_node: str | None = None
+    routes: dict[tuple[str, str], list[tuple[float, float]]] = field(default_factory=dict)   # waypoints
 
     @property
     def width(self) -> float:
@@ -322,8 +324,30 @@ def _graph_frame(dag: nx.MultiDiGraph, scope) -> Frame:
     for n in members:
         w, h = box_size(lines[n])
         sizes[n] = (w, max(h, 13.0 * (sub.in_degree(n) + 1)))      # room for each input's label
-    layers = order_layers(layers_of(sub, order), {n: list(sub.predecessors(n)) for n in members})
+    # edges that skip layers run through small waypoints in the layers between, which
+    # take part in the ordering: long edges then pass between boxes, not through them
+    gens = layers_of(sub, order)
+    layer_of = {n: i for i, gen in enumerate(gens) for n in gen}
+    preds = {n: list(sub.predecessors(n)) for n in members}
+    chains: dict[tuple[str, str], list[str]] = {}
+    for u, v in sorted(sub.edges, key=lambda e: (order[e[1]], order[e[0]])):
+        span = layer_of[v] - layer_of[u]
+        if span <= 1:
+            continue
+        chain, prev = [], u
+        for k in range(1, span):
+            way = f"{u}->{v}#{k}"
+            gens[layer_of[u] + k].append(way)
+            preds[way] = [prev]
+            sizes[way] = (WAYPOINT, WAYPOINT)
+            chain.append(way)
+            prev = way
+        preds[v] = [chain[-1] if p == u else p for p in preds[v]]
+        chains[(u, v)] = chain
+    layers = order_layers(gens, preds)
     corners = arrange(layers, sizes)
+    routes = {e: [(corners[w][0] + WAYPOINT / 2, corners[w][1] + WAYPOINT / 2) for w in chain]
+              for e, chain in chains.items()}
     boxes = {n: Placed(n, lines[n], *corners[n], *sizes[n], kind=dag.nodes[n]["type"]) for n in members}
     edges = []
     member_set = set(members)
@@ -334,7 +358,7 @@ def _graph_frame(dag: nx.MultiDiGraph, scope) -> Frame:
     w = max((b.x + b.w for b in boxes.values()), default=0.0) + 40
     h = max((b.y + b.h for b in boxes.values()), default=0.0)
     title = f"graph {scope.name}" if scope.kind == "subgraph" else f"graph {scope.name or '(top level)'}"
-    return Frame(scope.id, scope.kind, title, boxes, edges, w, h, output=scope.output)
+    return Frame(scope.id, scope.kind, title, boxes, edges, w, h, output=scope.output, routes=routes)
 
 
 def machine_layers(local: nx.DiGraph, initial: str | None, order: dict[str, int]) -> list[list[str]]:
@@ -514,6 +538,18 @@ def _emit_dataflow(frame: Frame, edges: list[tuple[str, str, str]], ox: float, o
     the order of the boxes at the other end (fewer crossings, labels apart)."""
     boxes = frame.boxes
     centre = {n: b.y + b.h / 2 for n, b in boxes.items()}
+    routes = frame.routes
+
+    def before(i: int) -> float:          # y where edge i comes from, seen from its target
+        u, v, _l = edges[i]
+        way = routes.get((u, v))
+        return way[-1][1] if way else centre[u]
+
+    def after(i: int) -> float:           # y where edge i goes, seen from its source
+        u, v, _l = edges[i]
+        way = routes.get((u, v))
+        return way[0][1] if way else centre[v]
+
     ins: dict[str, list[int]] = {}
     outs: dict[str, list[int]] = {}
     for i, (u, v, _l) in enumerate(edges):
@@ -522,20 +558,24 @@ def _emit_dataflow(frame: Frame, edges: list[tuple[str, str, str]], ox: float, o
     end_y: dict[int, float] = {}
     start_y: dict[int, float] = {}
     for v, idx in ins.items():
-        idx.sort(key=lambda i: centre[edges[i][0]])
+        idx.sort(key=before)
         for rank, i in enumerate(idx):
             end_y[i] = _spread(boxes[v], len(idx), rank)
     for u, idx in outs.items():
-        idx.sort(key=lambda i: centre[edges[i][1]])
+        idx.sort(key=after)
         for rank, i in enumerate(idx):
             start_y[i] = _spread(boxes[u], len(idx), rank)
     for i, (u, v, label) in enumerate(edges):
         a, b = boxes[u], boxes[v]
-        p0 = (ox + a.x + a.w, oy + start_y[i])
-        p3 = (ox + b.x, oy + end_y[i])
-        dx = max(25.0, (p3[0] - p0[0]) / 2)
-        scene.items.append(Curve([p0, (p0[0] + dx, p0[1]), (p3[0] - dx, p3[1]), p3], colour="#5d6d7e"))
+        points = [(ox + a.x + a.w, oy + start_y[i])]
+        points += [(ox + x, oy + y) for x, y in routes.get((u, v), [])]
+        points.append((ox + b.x, oy + end_y[i]))
+        for k, (p0, p3) in enumerate(zip(points, points[1:])):
+            dx = max(12.0, (p3[0] - p0[0]) / 2)
+            scene.items.append(Curve([p0, (p0[0] + dx, p0[1]), (p3[0] - dx, p3[1]), p3], colour="#5d6d7e",
+                                     arrow=k == len(points) - 2))
         if label:
+            p3 = points[-1]
             scene.items.append(Label(p3[0] - 6, p3[1] - 3, label, size=8.5, anchor="end", colour="#7b7d7d"))
 
 

@@ -138,7 +138,8 @@ def draw_poses(rig: Rig, pose: Pose, path: str | Path, *, views: Sequence[str] =
                 ax.set_ylabel(view, fontsize=8)
     if title:
         fig.suptitle(title, fontsize=9)
-    fig.tight_layout(pad=0.3)
+    # leave the suptitle a strip of its own above the panels' titles
+    fig.tight_layout(pad=0.3, rect=(0, 0, 1, 1 - 0.22 / fig.get_figheight()) if title else None)
     path = Path(path)
     fig.savefig(path, dpi=dpi)
     plt.close(fig)
