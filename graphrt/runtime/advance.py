@@ -64,6 +64,9 @@ def _advance_player(st: RuntimeState, pid: int, rows: np.ndarray, start: np.ndar
     res = players.advance(state, rate, st.dt - start, clip.duration, p.end,
                           markers=clip.marker_times if clip.marker_times.size else None)
     new = res.state
+    delta = st.p_delta.get(pid)
+    if delta is not None:
+        delta[rows] = clip.root_motion.delta(state, new)
     st.p_time[pid, rows] = new.phase
     st.p_loops[pid, rows] = new.loops
     st.p_done[pid, rows] = new.stopped
@@ -181,3 +184,6 @@ def reset_players(st: RuntimeState, scope_id: int, rows: np.ndarray, offset: np.
         st.p_done[pid, rows] = False
         st.p_rate[pid, rows] = 0.0
         st.p_at[pid, rows] = offset
+        delta = st.p_delta.get(pid)
+        if delta is not None:
+            delta[rows] = 0.0

@@ -204,6 +204,10 @@ def sample_player(st: RuntimeState, pid: int, rows: np.ndarray) -> tuple[Pose, n
     if clip.clip.wrap != "cycle" and p.end == "loop":
         t = st.p_loops[pid, rows] * clip.duration + t
     floats, quats = clip.sample(t)
+    delta = st.p_delta.get(pid)
+    if delta is not None:
+        # Root motion: the mover channels carry this update's change, blended like the pose.
+        floats[:, g.layout.mover_columns] = delta[rows]
     w = (~st.p_done[pid, rows]).astype(np.float64) if p.end == "stop" else np.ones(rows.shape[0])
     return Pose(floats, quats), w
 

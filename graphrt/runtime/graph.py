@@ -26,6 +26,7 @@ from .layout import MOVER_EXTRAS, PoseLayout
 from .compiler import Compiler, build_tables, compile_expression
 from .machines import Delivery, build_delivery
 from .sync import SyncGroup as SyncTable
+from .rootmotion import RootMotion, extract_root_motion
 from .schedule import Expr, Machine, Player, Scope, SyncGroup
 
 
@@ -69,6 +70,7 @@ class BoundClip:
     velocity: float
     sync_offset: float
     dtype: np.dtype
+    root_motion: RootMotion | None = None   # mover-channel deltas per update (has_motion)
 
     def sample(self, local_times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(floats (n, M), quats (n, Q, 4)) at local times (n,)."""
@@ -180,10 +182,15 @@ def compile_graph(document: m.GraphDocument, rig: Rig, clips: Mapping[str, Clip]
         clip = clips[name]
         if spec.range is not None and not (clip.start == spec.range[0] and clip.end == spec.range[1]):
             clip = clip.cut(*spec.range)
+        if spec.root_motion == "extract":
+            try:
+                clip = extract_root_motion(clip, rig)
+            except ValueError as err:
+                raise GraphError(Diagnostic("root-motion", f"clip '{name}': {err}", file=source,
+                                            path=("clips", name, "root_motion"))) from None
         rest = rest_floats.copy()
         rest[float_names.index("mover.velocity")] = spec.velocity or 0.0
         clip = clip.bind_layout(float_names, rig.quat_names, rest, rest_quats, strict=False)
-        # TODO(H6): root_motion: extract via graphrt.runtime.rootmotion
         bound.append(clip)
 
     def sample_const(ci: int, t: float) -> tuple[np.ndarray, np.ndarray]:
@@ -210,7 +217,8 @@ def compile_graph(document: m.GraphDocument, rig: Rig, clips: Mapping[str, Clip]
             marker_times=np.array([t for t, _ in marks], dtype=np.float64),
             marker_events=np.array([e for _, e in marks], dtype=np.int32),
             velocity=float(spec.velocity or 0.0),
-            sync_offset=float(spec.sync.offset) if spec.sync else 0.0, dtype=dtype))
+            sync_offset=float(spec.sync.offset) if spec.sync else 0.0, dtype=dtype,
+            root_motion=RootMotion.build(c)))
     build_tables(program)   # marker names may have added events
 
     mover = None

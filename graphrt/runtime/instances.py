@@ -274,8 +274,9 @@ class InstanceSet:
         turn = values(mv.turn_rate, env, self.count) if mv.turn_rate is not None else None
         state = MoverState(**{f: st.mover[f] for f in _MOVER_FIELDS})
         launch = self._launches if np.isfinite(self._launches).any() else None
-        new, ev = mover_step(self._mover_cfg, state, dt, speed=speed, turn_rate=turn, launch=launch)
-        # TODO(H6): root motion deltas (graphrt.runtime.rootmotion) when mover.root_motion
+        root = pose.floats[:, g.layout.mover_columns].astype(np.float64) if self._mover_cfg.root_motion else None
+        new, ev = mover_step(self._mover_cfg, state, dt, speed=speed, turn_rate=turn, root_delta=root,
+                             launch=launch)
         self._launches[:] = np.nan
         for f in _MOVER_FIELDS:
             st.mover[f][...] = getattr(new, f)

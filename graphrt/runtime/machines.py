@@ -351,6 +351,7 @@ def switch(st: RuntimeState, mid: int, I: np.ndarray, T: np.ndarray, target: int
             valid = st.out_valid[mid, r]
             st.snap_f[mid][r[valid]] = st.last_f[mid][r[valid]]
             st.snap_q[mid][r[valid]] = st.last_q[mid][r[valid]]
+            st.snap_f[mid][np.ix_(r, g.layout.mover_columns)] = 0.0   # a frozen pose does not travel
             # No pose shown yet for this machine on these instances: nothing to fade from.
             ni = np.flatnonzero(interrupt)
             new_src[ni[~valid]] = NO_SOURCE

@@ -65,6 +65,10 @@ class RuntimeState:
                     d[mc.index] = np.zeros(shape, dtype=self.dtype)
                 for d, shape in ((self.last_q, (n, Q, 4)), (self.snap_q, (n, Q, 4))):
                     d[mc.index] = np.zeros(shape, dtype=self.dtype)
+        # Root-motion players: their mover-channel change over the current update (n, 6).
+        self.p_delta: dict[int, np.ndarray] = {
+            p.index: np.zeros((n, 6)) for p in g.players if g.clips[p.clip].root_motion is not None
+            and g.clips[p.clip].root_motion.has_motion}
         self.event_counts = np.zeros((len(g.events), n), dtype=np.int32)
         self.mover: dict[str, np.ndarray] = {}
         # time: t_k = base_time + (k - base_k) * dt while dt stays the same
@@ -91,7 +95,7 @@ class RuntimeState:
     _ARRAYS = ("params", "p_time", "p_loops", "p_done", "p_at", "p_rate", "g_phase", "cur", "src",
                "fade_el", "fade_dur", "fade_curve", "tis", "enter_off", "count_tr", "out_valid",
                "event_counts")
-    _DICTS = ("last_f", "last_q", "snap_f", "snap_q", "mover")
+    _DICTS = ("last_f", "last_q", "snap_f", "snap_q", "mover", "p_delta")
     _SCALARS = ("k", "time", "base_time", "base_k", "base_dt")
 
     def snapshot(self) -> dict:
