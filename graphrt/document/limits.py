@@ -6,8 +6,8 @@ before the file is read, nesting depth, value counts and alias expansions while 
 parser streams events (nothing is expanded: an alias reuses the anchored value, and its
 size is counted as if it were copied), the graph size before model validation.
 
-A real document is far below every limit: the 200-node benchmark graph is about 25 KB,
-depth 7, 3,000 values.
+A real document is far below every limit: the 200-node benchmark graph is about 19 KB,
+depth 7, 1,600 values.
 """
 from __future__ import annotations
 
