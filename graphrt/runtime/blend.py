@@ -485,7 +485,7 @@ def weighted(layout: PoseLayout, poses: Sequence[Pose], weights, coeffs, *,
 
 
 def _select_rows(poses: Sequence[Pose], used: list[int], heavy: np.ndarray, attr: str) -> np.ndarray:
-    ref = getattr(poses[used[0]], attr).copy()
+    ref = getattr(poses[used[0]], attr).copy(order="K")
     for k in used[1:]:
         rows = heavy == k
         if rows.any():

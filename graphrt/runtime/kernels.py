@@ -23,7 +23,7 @@ import numpy as np
 
 __all__ = [
     "components", "qdot", "sincos", "slerp_weights", "combine2", "qslerp",
-    "qmul", "qconj_mul", "qpow", "qnormalize", "wrap_angle", "TWO_PI",
+    "qmul", "qconj_mul", "qpow", "qnormalize", "wrap_angle", "TWO_PI", "tune_allocator",
 ]
 
 TWO_PI = 2.0 * np.pi
@@ -34,8 +34,13 @@ def components(q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.nd
     return q[..., 0], q[..., 1], q[..., 2], q[..., 3]
 
 
-def _result(out: np.ndarray | None, shape: tuple[int, ...], dtype) -> np.ndarray:
-    return np.empty(shape, dtype=dtype) if out is None else out
+def _result(out: np.ndarray | None, shape: tuple[int, ...], dtype, like: np.ndarray | None = None) -> np.ndarray:
+    """`out`, or a new array; like `like`'s memory order (component-major stays so)."""
+    if out is not None:
+        return out
+    if like is not None and like.shape == tuple(shape):
+        return np.empty_like(like, dtype=dtype)
+    return np.empty(shape, dtype=dtype)
 
 
 def qdot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -73,24 +78,40 @@ def slerp_weights(d: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]
     against it. ``w0 = sin((1−t)θ)/sin θ = cos tθ − cos θ · sin tθ / sin θ`` and
     ``w1 = sin tθ / sin θ`` with ``θ = arccos|d|``; for θ = 0 (equal inputs) the limit
     ``(1 − t, t)``. The weights depend on θ only to second order near 0, so the
-    ill-conditioned arccos near |d| = 1 costs no accuracy.
+    ill-conditioned arccos near |d| = 1 costs no accuracy. About twenty elementwise
+    operations: this is the cost of a dissolve.
     """
-    sign = np.copysign(1.0, d).astype(d.dtype, copy=False)
+    dtype = d.dtype
     c = np.abs(d)
     np.minimum(c, 1.0, out=c)
     theta = np.arccos(c)
-    sin_theta = np.sqrt((1.0 - c) * (1.0 + c))
-    s_t, c_t = sincos(t * theta)
+    sin_theta = (1.0 - c)
+    sin_theta *= 1.0 + c
+    np.sqrt(sin_theta, out=sin_theta)
+    # sin tθ and cos tθ from u = tan(tθ/2).
+    u = np.multiply(theta, np.asarray(0.5 * t, dtype=dtype))
+    np.tan(u, out=u)
+    u2 = u * u
+    den = 1.0 + u2
+    c_t = np.subtract(1.0, u2, out=u2)
+    c_t /= den
+    np.divide(2.0, den, out=den)
+    w1 = np.multiply(u, den, out=u)                 # sin tθ
     zero = sin_theta == 0.0
-    with np.errstate(divide="ignore", invalid="ignore"):
-        w1 = np.divide(s_t, sin_theta)
     if zero.any():
-        w1 = np.where(zero, t, w1)
-        c_t = np.where(zero, 1.0, c_t)
-        c = np.where(zero, 1.0, c)
-    w0 = c_t - c * w1
-    w1 *= sign
-    return w0.astype(d.dtype, copy=False), w1.astype(d.dtype, copy=False)
+        # Equal inputs: the limit (1 − t, t).
+        np.copyto(sin_theta, 1.0, where=zero)
+        w1 /= sin_theta
+        tt = np.broadcast_to(np.asarray(t, dtype=dtype), w1.shape)
+        np.copyto(w1, tt, where=zero)
+        np.copyto(c_t, 1.0, where=zero)
+        np.copyto(c, 1.0, where=zero)
+    else:
+        w1 /= sin_theta
+    c *= w1
+    w0 = np.subtract(c_t, c, out=c_t)
+    np.copysign(w1, d, out=w1)
+    return w0.astype(dtype, copy=False), w1.astype(dtype, copy=False)
 
 
 def combine2(w0: np.ndarray, a: np.ndarray, w1: np.ndarray, b: np.ndarray,
@@ -99,7 +120,7 @@ def combine2(w0: np.ndarray, a: np.ndarray, w1: np.ndarray, b: np.ndarray,
 
     `out` may be `a` or `b`: each component is read before it is written.
     """
-    out = _result(out, np.broadcast_shapes(a.shape, b.shape), np.result_type(a, b))
+    out = _result(out, np.broadcast_shapes(a.shape, b.shape), np.result_type(a, b), like=a)
     tmp = np.empty(w0.shape, dtype=out.dtype)
     for i in range(4):
         np.multiply(w1, b[..., i], out=tmp)
@@ -109,7 +130,8 @@ def combine2(w0: np.ndarray, a: np.ndarray, w1: np.ndarray, b: np.ndarray,
 
 
 def qslerp(a: np.ndarray, b: np.ndarray, t: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
-    """Slerp the short way, ``t`` broadcast against ``a.shape[:-1]``. t = 0 gives `a`."""
+    """Slerp the short way, ``t`` in [0, 1] broadcast against ``a.shape[:-1]``.
+    t = 0 gives `a` exactly."""
     t = np.asarray(t, dtype=a.dtype)
     w0, w1 = slerp_weights(qdot(a, b), t)
     return combine2(w0, a, w1, b, out)
@@ -123,7 +145,7 @@ def qmul(a: np.ndarray, b: np.ndarray, out: np.ndarray | None = None) -> np.ndar
     x = aw * bx + ax * bw + ay * bz - az * by
     y = aw * by - ax * bz + ay * bw + az * bx
     z = aw * bz + ax * by - ay * bx + az * bw
-    out = _result(out, np.broadcast_shapes(a.shape, b.shape), np.result_type(a, b))
+    out = _result(out, np.broadcast_shapes(a.shape, b.shape), np.result_type(a, b), like=a)
     out[..., 0] = w
     out[..., 1] = x
     out[..., 2] = y
@@ -139,7 +161,7 @@ def qconj_mul(a: np.ndarray, b: np.ndarray, out: np.ndarray | None = None) -> np
     x = aw * bx - ax * bw - ay * bz + az * by
     y = aw * by + ax * bz - ay * bw - az * bx
     z = aw * bz - ax * by + ay * bx - az * bw
-    out = _result(out, np.broadcast_shapes(a.shape, b.shape), np.result_type(a, b))
+    out = _result(out, np.broadcast_shapes(a.shape, b.shape), np.result_type(a, b), like=a)
     out[..., 0] = w
     out[..., 1] = x
     out[..., 2] = y
@@ -167,7 +189,7 @@ def qpow(q: np.ndarray, f: np.ndarray, out: np.ndarray | None = None) -> np.ndar
         # sin(fφ)/sin(φ) → f, and |v| = sin φ.
         k = np.where(small, f * np.ones_like(vn), k)
     k *= sign
-    out = _result(out, np.broadcast_shapes(q.shape, f.shape + (4,)), q.dtype)
+    out = _result(out, np.broadcast_shapes(q.shape, f.shape + (4,)), q.dtype, like=q)
     out[..., 1] = k * x
     out[..., 2] = k * y
     out[..., 3] = k * z
@@ -182,9 +204,39 @@ def qnormalize(q: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
     if zero.any():
         n2 = np.where(zero, 1.0, n2)
     inv = 1.0 / np.sqrt(n2)
-    out = _result(out, q.shape, q.dtype)
+    out = _result(out, q.shape, q.dtype, like=q)
     for i in range(4):
         np.multiply(q[..., i], inv, out=out[..., i])
     if zero.any():
         out[zero] = (1.0, 0.0, 0.0, 0.0)
     return out
+
+
+_ALLOCATOR_TUNED = False
+
+
+def tune_allocator(mmap_threshold: int = 32 << 20, trim_threshold: int = 1 << 30) -> bool:
+    """Keep numpy's large temporaries in the C heap instead of fresh `mmap`s (glibc).
+
+    Every blend allocates temporaries of B·N floats (512 KB at B = 1,000, N = 64). By
+    default glibc serves blocks that large with `mmap` and gives them back on `free`, so
+    each temporary costs page faults — in a virtual machine more than the arithmetic
+    (measured: ``1/(1+x)`` on 64k floats 450 µs instead of 38 µs, a slerp 3.5 ms instead
+    of 1 ms). Raising the mmap and trim thresholds lets freed blocks be reused. The
+    setting is process-wide, so it is opt-in: the instance set or the host calls it once.
+    Returns False where it does not apply (not glibc).
+    """
+    global _ALLOCATOR_TUNED
+    if _ALLOCATOR_TUNED:
+        return True
+    try:
+        import ctypes
+        import ctypes.util
+        libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6")
+        mallopt = libc.mallopt
+    except (OSError, AttributeError):
+        return False
+    m_trim_threshold, m_mmap_threshold = -1, -3
+    ok = bool(mallopt(m_mmap_threshold, int(mmap_threshold))) and bool(mallopt(m_trim_threshold, int(trim_threshold)))
+    _ALLOCATOR_TUNED = ok
+    return ok

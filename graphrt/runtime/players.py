@@ -129,6 +129,7 @@ class Advance:
 
 
 _NO_HITS = MarkerHits.none()
+_MODES = {m.value: m for m in EndMode}
 _CONSTANTS: dict[tuple[int, float], np.ndarray] = {}
 
 
@@ -172,7 +173,7 @@ def advance(state: PlayerState, rate, dt, duration: float, end_mode: EndMode | s
     """Advance players by the update's wall-clock length `dt` (scalar or (B,)) at `rate`
     (scalar or (B,); clip seconds per second). `markers` are marker times (clip seconds,
     any order). Pure: `state` is not modified. See the module docstring for the rules."""
-    end_mode = end_mode if isinstance(end_mode, EndMode) else EndMode(end_mode)
+    end_mode = _MODES.get(end_mode) or EndMode(end_mode)
     batch = state.phase.shape[0]
     d = float(duration)
     rate_v = np.asarray(rate, dtype=np.float64)
@@ -211,15 +212,14 @@ def advance(state: PlayerState, rate, dt, duration: float, end_mode: EndMode | s
         raw = phase + step
         n = np.floor(raw * (1.0 / d))
         new_phase = raw - n * d
-        # Rounding can land on d or a hair below 0 (and 1/d can misplace n by one).
-        if new_phase.min() < 0.0 or new_phase.max() >= d:
-            over = new_phase >= d
-            new_phase = np.where(over, new_phase - d, new_phase)
-            n = np.where(over, n + 1.0, n)
-            under = new_phase < 0.0
-            new_phase = np.where(under, new_phase + d, new_phase)
-            n = np.where(under, n - 1.0, n)
-            new_phase = np.where((new_phase >= d) | (new_phase < 0.0), 0.0, new_phase)
+        # Rounding can leave the phase a hair below 0 or on d (1/d may misplace n by
+        # one); two branch-free corrections put it in [0, d) with n to match.
+        under = new_phase < 0.0
+        n -= under
+        new_phase += under * d
+        over = new_phase >= d
+        n += over
+        new_phase -= over * d
         wraps = n.astype(np.int64)
         new_state = PlayerState(loops + wraps, new_phase, stopped)
         end_offset = None
