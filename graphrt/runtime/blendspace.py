@@ -168,6 +168,8 @@ class Blendspace:
     tri_inverse: np.ndarray | None = None    # (T, 2, 2) inverse of [b − a, c − a]
     hull_edges: np.ndarray | None = None     # (H, 2) sample indices, counter-clockwise
     hull_third: np.ndarray | None = None     # (H,) a third sample (distinct index, weight 0)
+    bary_linear: np.ndarray | None = None    # (2, 3T) barycentric coordinates = q @ linear + offset
+    bary_offset: np.ndarray | None = None    # (3T,)
 
     @property
     def num_samples(self) -> int:
@@ -256,8 +258,18 @@ class Blendspace:
         for e0, e1 in edges:
             t = next((t for t in tris if e0 in t and e1 in t), tris[0])
             third.append(next(int(v) for v in t if v != e0 and v != e1))
+        # λ_b, λ_c = inv @ (q − a); λ_a = 1 − λ_b − λ_c: affine maps of q, stacked (2, 3T).
+        lin = np.empty((2, tris.shape[0], 3))
+        off = np.empty((tris.shape[0], 3))
+        lin[:, :, 1] = inv[:, 0, :].T
+        lin[:, :, 2] = inv[:, 1, :].T
+        lin[:, :, 0] = -(lin[:, :, 1] + lin[:, :, 2])
+        off[:, 1] = -np.einsum("tj,tj->t", inv[:, 0, :], a)
+        off[:, 2] = -np.einsum("tj,tj->t", inv[:, 1, :], a)
+        off[:, 0] = 1.0 - off[:, 1] - off[:, 2]
         return cls(BlendspaceKind.SCATTERED2, pts, triangles=tris, tri_origin=a, tri_inverse=inv,
-                   hull_edges=edges, hull_third=np.asarray(third, dtype=np.intp))
+                   hull_edges=edges, hull_third=np.asarray(third, dtype=np.intp),
+                   bary_linear=lin.reshape(2, -1), bary_offset=off.reshape(-1))
 
     # -- queries ----------------------------------------------------------------------------
     def sparse(self, query) -> tuple[np.ndarray, np.ndarray]:
@@ -303,15 +315,15 @@ class Blendspace:
         return idx, w
 
     def _barycentric(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        rel = q[:, None, :] - self.tri_origin[None, :, :]                        # (B, T, 2)
-        lam = np.einsum("tij,btj->bti", self.tri_inverse, rel)                   # (B, T, 2): λ_b, λ_c
-        l0 = 1.0 - lam[..., 0] - lam[..., 1]
-        worst = np.minimum(l0, np.minimum(lam[..., 0], lam[..., 1]))             # (B, T)
+        # Barycentric coordinates are affine in q: one (B, 2) @ (2, 3T) product gives
+        # all of them for every triangle.
+        lam = (q @ self.bary_linear + self.bary_offset).reshape(q.shape[0], -1, 3)   # (B, T, 3)
+        worst = lam.min(axis=2)                                                      # (B, T)
         best = np.argmax(worst, axis=1)
         rows = np.arange(q.shape[0])
         inside = worst[rows, best] >= -1e-12
-        idx = self.triangles[best].copy()
-        w = np.stack([l0[rows, best], lam[rows, best, 0], lam[rows, best, 1]], axis=1)
+        idx = self.triangles[best]
+        w = lam[rows, best]
         # Rounding leaves ~1e-16 where a weight is 0 (at a sample, on an edge): snap it,
         # so a query at a sample gives exactly that sample.
         w[w < 1e-12] = 0.0

@@ -286,13 +286,15 @@ def step(config: MoverConfig, state: MoverState, dt, *, speed=None, turn_rate=No
     if launch is not None:
         la = np.broadcast_to(np.asarray(launch, dtype=np.float64), (b,))
         go = ~np.isnan(la)
-        vy = np.where(go, la, vy)
-        grounded = grounded & ~go
-        armed = armed | go
+        if go.any():
+            vy = np.where(go, la, vy)
+            grounded = grounded & ~go
+            armed = armed | go
     g = float(config.gravity)
     air = ~grounded
-    pos[:, 1] += np.where(air, vy * dt_v - 0.5 * g * dt_v * dt_v, 0.0)
-    vy = np.where(air, vy - g * dt_v, vy)
+    if air.any():
+        pos[:, 1] += np.where(air, vy * dt_v - 0.5 * g * dt_v * dt_v, 0.0)
+        vy = np.where(air, vy - g * dt_v, vy)
 
     if config.has_walls:
         pos, touching = _walls(config, state.position, pos)
@@ -317,41 +319,56 @@ def step(config: MoverConfig, state: MoverState, dt, *, speed=None, turn_rate=No
 
 
 def _walls(config: MoverConfig, old: np.ndarray, pos: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Push positions out of the walls (two passes for corners); contact flags."""
+    """Push positions out of the walls (two passes for corners); contact flags.
+
+    Planes are handled all at once ((B, P) gaps); boxes test (B, Q) containment at once
+    and resolve only the boxes someone entered."""
     r = config.radius
-    b = pos.shape[0]
-    touching = np.zeros(b, dtype=bool)
+    normals = config.plane_normals
+    limits = config.plane_offsets + r
+    lo = config.box_min - np.array([r, 0.0, r])
+    hi = config.box_max + np.array([r, 0.0, r])
     pos = pos.copy()
     for _ in range(2):
-        for n, off in zip(config.plane_normals, config.plane_offsets):
-            gap = pos @ n - (off + r)                      # < 0: inside the wall
-            inside = gap < 0
+        if normals.shape[0]:
+            gap = pos @ normals.T - limits                    # (B, P); < 0: inside a wall
+            if (gap < 0).any():
+                pos -= np.minimum(gap, 0.0) @ normals
+        if lo.shape[0]:
+            inside = _in_boxes(pos, lo, hi, 0.0)
             if inside.any():
-                pos[inside] -= gap[inside, None] * n[None, :]
-        for lo, hi in zip(config.box_min, config.box_max):
-            x0, x1 = lo[0] - r, hi[0] + r
-            z0, z1 = lo[2] - r, hi[2] + r
-            vertical = (pos[:, 1] >= lo[1] - _TOUCH) & (pos[:, 1] < hi[1])
-            inside = vertical & (pos[:, 0] > x0) & (pos[:, 0] < x1) & (pos[:, 2] > z0) & (pos[:, 2] < z1)
-            if not inside.any():
-                continue
-            rows = np.flatnonzero(inside)
-            p, o = pos[rows], old[rows]
-            # Penetration depth through each face; the face the mover came through wins.
-            depth = np.stack([p[:, 0] - x0, x1 - p[:, 0], p[:, 2] - z0, z1 - p[:, 2]], axis=1)
-            came = np.stack([o[:, 0] <= x0, o[:, 0] >= x1, o[:, 2] <= z0, o[:, 2] >= z1], axis=1)
-            score = np.where(came, depth, depth + 1e9)       # prefer faces crossed this update
-            face = np.argmin(score, axis=1)
-            p[face == 0, 0] = x0
-            p[face == 1, 0] = x1
-            p[face == 2, 2] = z0
-            p[face == 3, 2] = z1
-            pos[rows] = p
-    for n, off in zip(config.plane_normals, config.plane_offsets):
-        touching |= (pos @ n - (off + r)) <= _TOUCH
-    for lo, hi in zip(config.box_min, config.box_max):
-        x0, x1 = lo[0] - r - _TOUCH, hi[0] + r + _TOUCH
-        z0, z1 = lo[2] - r - _TOUCH, hi[2] + r + _TOUCH
-        vertical = (pos[:, 1] >= lo[1] - _TOUCH) & (pos[:, 1] < hi[1])
-        touching |= vertical & (pos[:, 0] >= x0) & (pos[:, 0] <= x1) & (pos[:, 2] >= z0) & (pos[:, 2] <= z1)
+                for q in np.flatnonzero(inside.any(axis=0)):
+                    _push_out_of_box(pos, old, inside[:, q], lo[q], hi[q])
+    touching = np.zeros(pos.shape[0], dtype=bool)
+    if normals.shape[0]:
+        touching |= ((pos @ normals.T - limits) <= _TOUCH).any(axis=1)
+    if lo.shape[0]:
+        touching |= _in_boxes(pos, lo, hi, _TOUCH).any(axis=1)
     return pos, touching
+
+
+def _in_boxes(pos: np.ndarray, lo: np.ndarray, hi: np.ndarray, grow: float) -> np.ndarray:
+    """(B, Q): inside the (radius-grown) boxes, open in x and z (closed by `grow` > 0),
+    with the feet between the box's bottom and top."""
+    x, y, z = pos[:, 0:1], pos[:, 1:2], pos[:, 2:3]
+    if grow > 0:
+        inside = (x >= lo[:, 0] - grow) & (x <= hi[:, 0] + grow) & (z >= lo[:, 2] - grow) & (z <= hi[:, 2] + grow)
+    else:
+        inside = (x > lo[:, 0]) & (x < hi[:, 0]) & (z > lo[:, 2]) & (z < hi[:, 2])
+    return inside & (y >= lo[:, 1] - _TOUCH) & (y < hi[:, 1])
+
+
+def _push_out_of_box(pos: np.ndarray, old: np.ndarray, rows: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> None:
+    """Move the `rows` inside one grown box out through the face they came in by (the
+    shallowest face when they were already inside)."""
+    idx = np.flatnonzero(rows)
+    p, o = pos[idx], old[idx]
+    x0, x1, z0, z1 = lo[0], hi[0], lo[2], hi[2]
+    depth = np.stack([p[:, 0] - x0, x1 - p[:, 0], p[:, 2] - z0, z1 - p[:, 2]], axis=1)
+    came = np.stack([o[:, 0] <= x0, o[:, 0] >= x1, o[:, 2] <= z0, o[:, 2] >= z1], axis=1)
+    face = np.argmin(np.where(came, depth, depth + 1e9), axis=1)      # faces crossed this update first
+    p[face == 0, 0] = x0
+    p[face == 1, 0] = x1
+    p[face == 2, 2] = z0
+    p[face == 3, 2] = z1
+    pos[idx] = p
