@@ -214,3 +214,21 @@ def test_plot_cli_for_a_graph(tmp_path):
     assert cli(["plot", str(GRAPHS / "locomotion.yaml"), "--set", "speed=2", "--duration", "1", "--pose",
                 "--frames", "3", "-o", str(out2)]) == 0
     png_size(out2)
+
+
+@needs_runtime
+def test_run_record_rebuilds_state_weights_from_the_trace():
+    from graphrt.viz.plot import record_run
+    graph = graphrt.load(GRAPHS / "character.yaml")
+    rec = record_run(graph, duration=1.5, fps=120, sets={"speed": 1.4}, events=[(0.5, "JUMP_PRESS")])
+    ground, air = rec.weights["main/ground"], rec.weights["main/air"]
+    total = sum(rec.weights.values())
+    np.testing.assert_allclose(total, 1.0, atol=1e-12)
+    start = rec.time[np.argmax(np.array(rec.states["main"]) != "ground")] - 1 / 120   # the transition's update
+    fade = 0.1                                                # ground -> air in character.yaml
+    for dt, want in ((0.0, 0.0), (0.05, 0.5), (0.1, 1.0), (0.5, 1.0)):
+        i = np.argmin(np.abs(rec.time - (start + dt)))
+        exact = np.clip((rec.time[i] - start) / fade, 0, 1)
+        assert air[i] == pytest.approx(exact, abs=1 / 120 / fade + 1e-9)
+        assert exact == pytest.approx(want, abs=0.1)
+    assert ground[0] == 1.0 and ground[-1] == 0.0

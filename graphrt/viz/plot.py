@@ -13,8 +13,8 @@ extrapolation outside it show.
 
 `plot_run` steps a graph (`graphrt.load`, `instantiate(1)`, `update`) and draws the
 parameters, the active state of each machine as a timeline, the mover's position
-and height, the weights of the nodes (when the runtime reports them) and the events of
-each frame as marks.
+and height, the weight of each state (rebuilt from the trace and the fades; node
+weights too when the runtime reports them) and the events of each frame as marks.
 """
 from __future__ import annotations
 
@@ -135,7 +135,7 @@ class RunRecord:
     states: dict[str, list[str]]                   # machine path -> active state per frame
     mover: np.ndarray                              # (F, 3) position
     events: list[list[str]]                        # names sent in each frame
-    weights: dict[str, np.ndarray] = field(default_factory=dict)
+    weights: dict[str, np.ndarray] = field(default_factory=dict)   # "main/stand" -> (F,) state weights
 
 
 def record_run(graph: Any, *, duration: float, fps: float = 60.0, sets: Mapping[str, float] | None = None,
@@ -170,10 +170,51 @@ def record_run(graph: Any, *, duration: float, fps: float = 60.0, sets: Mapping[
         mover = np.asarray(getattr(frame, "mover", np.eye(4)[None]))
         rec.mover[i] = mover[0, :3, 3]
         rec.events.append(_frame_events(frame))
-        weights = _frame_weights(crowd, frame)
-        for n, w in weights.items():
+        for n, w in _frame_weights(crowd, frame).items():
             rec.weights.setdefault(n, np.full(frames, np.nan))[i] = w
+    rec.weights.update(state_weights(graph, crowd.trace().for_instance(0), rec.time, machines))
     return rec
+
+
+def state_weights(graph: Any, trace: Any, times: np.ndarray, machines: Sequence[str]) -> dict[str, np.ndarray]:
+    """Weight of each state of the given (top-level) machines at `times`, rebuilt from
+    the trace of one instance and the transitions' fades: a transition at t0 with fade
+    F brings its target from 0 to 1 over F (linear or smoothstep) while everything that
+    was showing at t0 — a frozen mix when it interrupts another fade — goes to 0."""
+    out: dict[str, np.ndarray] = {}
+    for path in machines:
+        mach = graph.machine(path)
+        rows = np.flatnonzero(np.asarray(trace.machine) == mach.index)
+        fades = {t.index: (t.fade, t.curve) for t in mach.transitions}
+        names = [st.name for st in mach.states]
+        w = np.zeros((len(names), len(times)))
+        current = np.zeros(len(names))
+        current[mach.initial] = 1.0
+        start, fade, curve, target, before = -np.inf, 0.0, "linear", mach.initial, current.copy()
+
+        def mix(t: np.ndarray) -> np.ndarray:
+            a = np.ones_like(t) if fade <= 0 else np.clip((t - start) / fade, 0.0, 1.0)
+            if curve == "smoothstep":
+                a = a * a * (3 - 2 * a)
+            one = np.zeros(len(names))
+            one[target] = 1.0
+            return (1 - a)[None, :] * before[:, None] + a[None, :] * one[:, None]
+
+        edges = [float(trace.time[r]) for r in rows] + [np.inf]
+        i = 0
+        for k, r in enumerate([None, *rows]):
+            if r is not None:
+                t0 = float(trace.time[r])
+                before = mix(np.array([t0]))[:, 0]          # what was showing, frozen
+                fade, curve = fades.get(int(trace.transition[r]), (0.0, "linear"))
+                start, target = t0, int(trace.target[r])
+            j = np.searchsorted(times, edges[k], side="left")
+            w[:, i:j] = mix(times[i:j])
+            i = j
+        for s_i, name in enumerate(names):
+            if w[s_i].any():
+                out[f"{path}/{name}"] = w[s_i]
+    return out
 
 
 def _frame_events(frame: Any) -> list[str]:
