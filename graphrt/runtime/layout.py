@@ -32,7 +32,7 @@ from typing import Sequence
 import numpy as np
 
 from ..pose import DEFAULT_DTYPE, Pose
-from ..rig import FloatKind, MirrorMode, Rig
+from ..rig import FloatKind, Rig
 
 __all__ = ["PoseLayout", "MaskIndices", "MOVER_CHANNELS", "MOVER_EXTRAS", "KIND_LINEAR",
            "KIND_ANGLE", "KIND_SCALE"]
@@ -186,8 +186,13 @@ class PoseLayout:
             from ..mirror import MirrorTable
         except ImportError:  # pragma: no cover - graphrt.mirror is part of the package
             MirrorTable = None
+        table = None
         if MirrorTable is not None and (rig.joints or rig.floats or rig.quats):
-            table = rig.mirror_table() if hasattr(rig, "mirror_table") else MirrorTable.build(rig)
+            try:
+                table = rig.mirror_table() if hasattr(rig, "mirror_table") else MirrorTable.build(rig)
+            except (ValueError, IndexError, KeyError):
+                table = None    # a rig the mirror module cannot pair: use its own fields
+        if table is not None:
             fm = [int(i) for i in table.float_source]
             fs = [float(s) for s in table.float_sign]
             qm = [int(i) for i in table.quat_source]
