@@ -75,9 +75,10 @@ def document(players: int = 12, states: int = 40) -> tuple[str, int]:
             add(name, f"{{type: combine, base: {prev}, parts: [{{input: {other}, mask: left, weight: aim}}, "
                       f"{{input: p{(i + 2) % players}, mask: [\"arm_r\"]}}]}}")
         else:
+            # a pose node joins the chain through an add, so that every node reaches the output
             add(name, "{type: pose, values: {arm_l.rz: \"0.5 * aim\", arm_r.rz: -0.5}}")
-            i += 1
-            continue      # a pose node starts nothing: keep the chain on `prev`
+            add(f"{name}_add", f"{{type: add, a: {prev}, b: {name}}}")
+            name = f"{name}_add"
         prev = name
         i += 1
     add("loco", "{type: graph, graph: locomotion}")
@@ -91,8 +92,9 @@ def document(players: int = 12, states: int = 40) -> tuple[str, int]:
     sub.append("      mix0: {type: dissolve, a: w0, b: w1, t: \"clamp(speed / 3, 0, 1)\", sync: true}")
     for k in range(1, 4):
         sub.append(f"      mix{k}: {{type: dissolve, a: mix{k - 1}, b: w{k + 1}, t: aim}}")
-    sub.append("    output: mix3")
-    count += 10
+    sub.append("      mix4: {type: dissolve, a: mix3, b: w5, t: 0.5}")
+    sub.append("    output: mix4")
+    count += 11
     lines += sub
     lines += ["machines:", "  top:", "    initial: s0", "    states:"]
     for k in range(states):
@@ -108,6 +110,7 @@ def document(players: int = 12, states: int = 40) -> tuple[str, int]:
         nxt = (k + 1) % states
         lines.append(f"      - {{from: s{k}, when: \"speed > {k % 6} and time_in_state > 0.2\", to: s{nxt}, fade: 0.2}}")
         lines.append(f"      - {{from: s{k}, on: STOP, to: s{(k + 2) % states}}}")
+        lines.append(f"      - {{from: s{k}, on: GO, to: s{(k + 3) % states}}}")
     lines.append("      - {from: '*', on: DIE, to: dead, fade: 0.1}")
     return "\n".join(lines) + "\n", count
 
@@ -120,12 +123,13 @@ def main(argv: list[str] | None = None) -> int:
     from graphrt.cli.main import main as graphrt_main
 
     text, count = document()
+    # every copy differs (its name), so nothing can be answered from a cache of texts
     folder = Path(args.keep) if args.keep else Path(tempfile.mkdtemp(prefix="graphrt-bench-"))
     try:
         folder.mkdir(parents=True, exist_ok=True)
         shutil.copytree(ASSETS, folder / "assets", dirs_exist_ok=True)
         for k in range(args.copies):
-            (folder / f"graph_{k:04d}.yaml").write_text(text)
+            (folder / f"graph_{k:04d}.yaml").write_text(text.replace("name: bench", f"name: bench_{k:04d}", 1))
         import io
         import contextlib
         out = io.StringIO()

@@ -19,6 +19,7 @@ Output formats (docs/validation.md):
 from __future__ import annotations
 
 import argparse
+import gc
 import glob
 import json
 import os
@@ -113,9 +114,30 @@ def run(args: argparse.Namespace) -> int:
     return 0 if all(ok for _f, ok, _d in reports) else 1
 
 
+_since_collect = 0
+COLLECT_EVERY = 100     # files between garbage collections while the collector is paused
+
+
+def _paused_gc_step() -> None:
+    """Validation allocates many short-lived objects; Python's cyclic collector, run on
+    allocation counts, costs about a quarter of the time on a batch. The batch runs with
+    it paused and collects every COLLECT_EVERY files (networkx graphs hold a few cycles)."""
+    global _since_collect
+    _since_collect += 1
+    if _since_collect >= COLLECT_EVERY:
+        _since_collect = 0
+        gc.collect()
+
+
+def _worker_init() -> None:
+    gc.disable()
+
+
 def validate_one(path: Path, roots: list[str], strict: bool) -> tuple[str, bool, list[Diagnostic]]:
     """(file, passed, diagnostics) for one document; never raises."""
     from ..compile.validate import validate_file
+    if not gc.isenabled():
+        _paused_gc_step()
     try:
         diags = validate_file(path, roots).diagnostics
     except Exception as exc:  # a bug of ours must not print a traceback
@@ -133,17 +155,23 @@ def validate_all(files: list[Path], roots: list[str], strict: bool, jobs: int = 
     if jobs == 0 and len(files) < PARALLEL_FROM:
         workers = 1
     workers = min(workers, len(files))
-    if workers <= 1:
-        return [validate_one(f, roots, strict) for f in files]
-    import concurrent.futures
-    import functools
-    chunk = max(1, len(files) // (workers * 4))
+    enabled = gc.isenabled()
+    gc.disable()
     try:
-        with concurrent.futures.ProcessPoolExecutor(max_workers=workers) as pool:
-            return list(pool.map(functools.partial(validate_one, roots=roots, strict=strict), files,
-                                 chunksize=chunk))
-    except (OSError, concurrent.futures.process.BrokenProcessPool):
-        return [validate_one(f, roots, strict) for f in files]    # no processes here: do it inline
+        if workers <= 1:
+            return [validate_one(f, roots, strict) for f in files]
+        import concurrent.futures
+        import functools
+        chunk = max(1, len(files) // (workers * 4))
+        try:
+            with concurrent.futures.ProcessPoolExecutor(max_workers=workers, initializer=_worker_init) as pool:
+                return list(pool.map(functools.partial(validate_one, roots=roots, strict=strict), files,
+                                     chunksize=chunk))
+        except (OSError, concurrent.futures.process.BrokenProcessPool):
+            return [validate_one(f, roots, strict) for f in files]    # no processes here: do it inline
+    finally:
+        if enabled:
+            gc.enable()
 
 
 def _counts(reports) -> dict:

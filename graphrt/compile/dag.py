@@ -83,6 +83,11 @@ Every edge has ``kind``, ``port``, ``type`` and ``path`` (where the reference is
 
 Only ``kind="data"`` edges take part in `topological_order`, `dataflow_cycles` and
 `dependencies`; the other kinds cross scopes or are not dataflow.
+
+Graph attributes: ``document`` (the `GraphDocument`), ``scopes``, ``includes``,
+``unresolved``, ``value_inputs`` (every expression input, see `iter_value_inputs`) and
+``reads`` (node id -> set of node ids it reads through data edges; a fast index of the
+data edges, kept by `build_dag` — rebuild the DAG rather than editing it).
 """
 from __future__ import annotations
 
@@ -237,6 +242,9 @@ class _Builder:
         # storage layout for a MultiDiGraph: _node, _succ[u][v][key], _pred[v][u][key]);
         # add_node/add_edge cost ~10 µs a call in bookkeeping, which is most of the build
         # time of a 200-node document.
+        self.values: dict[str, list] = {}
+        self.reads: dict[str, set[str]] = {}       # node -> nodes it reads (data edges)
+        self.value_list: list[tuple[str, str, Any, str, tuple]] = []   # see iter_value_inputs
         self.attrs: dict[str, dict] = self.g._node
         self._succ: dict = self.g._succ
         self._pred: dict = self.g._pred
@@ -249,6 +257,8 @@ class _Builder:
     def edge(self, u: str, v: str, key: str, **attrs: Any) -> None:
         self._succ[u].setdefault(v, {})[key] = attrs
         self._pred[v].setdefault(u, {})[key] = attrs
+        if attrs["kind"] == DATA:
+            self.reads.setdefault(v, set()).add(u)
 
     # values ---------------------------------------------------------------------------
     def add_values(self) -> None:
@@ -299,7 +309,7 @@ class _Builder:
             nid = _node_id(sid, nname)
             for port, ref, suffix in pose_inputs(spec):
                 self.link_pose(scope, nid, port, ref, base + (nname,) + suffix, nodes)
-            for port, value, _want, suffix in value_inputs(spec):
+            for port, value, _want, suffix in self.values[nid]:
                 self.link_values(nid, sid, port, value, base + (nname,) + suffix, nodes)
         if output in nodes:
             scope.output = _node_id(sid, output)
@@ -330,9 +340,12 @@ class _Builder:
         return all(n in self.params or n in BUILTINS for n in names)
 
     def add_node(self, scope: Scope, nid: str, name: str, spec: m.NodeSpec, path: tuple) -> None:
+        values = self.values[nid] = value_inputs(spec)
         attrs: dict[str, Any] = dict(kind="node", scope=scope.id, name=name, type=spec.type, output=POSE,
                                      spec=spec, path=path, sends=frozenset(),
-                                     exprs={port: v for port, v, _w, _s in value_inputs(spec)})
+                                     exprs={port: v for port, v, _w, _s in values})
+        if not nid.endswith("/body"):
+            self.value_list.extend((nid, port, v, want, path + suffix) for port, v, want, suffix in values)
         if spec.type == "clip":
             attrs["sends"] = self.player_sends(spec.clip, spec.end, spec.event)
             self.check_clip(spec.clip, path + ("clip",), scope.id, nid)
@@ -406,6 +419,7 @@ class _Builder:
                 # the condition is read in the source state (time_in_state, phase: the source's)
                 consumer = src if ok or tr.from_ == "*" else any_id
                 self.link_values(consumer, sid, f"transitions[{i}].when", tr.when, tpath + ("when",), None)
+                self.value_list.append((consumer, f"transitions[{i}].when", tr.when, "bool", tpath + ("when",)))
 
     def add_state(self, scope: Scope, mname: str, sname: str, state: m.StateSpec, initial: bool) -> None:
         sid = scope.id
@@ -427,8 +441,9 @@ class _Builder:
         else:
             what = "rest"
             body_spec = m.PoseNode.model_construct(type="pose", rest=True, clip=None, time=None, values=None)
-        exprs = {p: v for p, v, _w, _s in action_inputs(state.on_enter, "on_enter", self.params)}
-        exprs.update({p: v for p, v, _w, _s in action_inputs(state.on_exit, "on_exit", self.params)})
+        actions = (action_inputs(state.on_enter, "on_enter", self.params)
+                   + action_inputs(state.on_exit, "on_exit", self.params))
+        exprs = {p: v for p, v, _w, _s in actions}
         self.node(state_id, kind="state", scope=sid, name=sname, type=what, output=POSE, spec=state,
                         path=spath, machine=mname, body=body_sid, initial=initial, final=state.final,
                         history=state.history, exprs=exprs, sends=frozenset())
@@ -442,10 +457,11 @@ class _Builder:
         self.attrs[body_id]["exprs"] = {"rate": state.rate} if what == "clip" else {}
         if what == "clip":
             self.link_values(body_id, body_sid, "rate", state.rate, spath + ("rate",), None)
+            self.value_list.append((body_id, "rate", state.rate, "float", spath + ("rate",)))
+        self.value_list.extend((state_id, port, v, want, spath + suffix) for port, v, want, suffix in actions)
         self.edge(body_id, state_id, "pose", kind=BODY, port="pose", type=POSE, path=spath)
-        for prefix, action in (("on_enter", state.on_enter), ("on_exit", state.on_exit)):
-            for port, value, _want, suffix in action_inputs(action, prefix, self.params):
-                self.link_values(state_id, sid, port, value, spath + suffix, None)
+        for port, value, _want, suffix in actions:
+            self.link_values(state_id, sid, port, value, spath + suffix, None)
 
     # finishing ------------------------------------------------------------------------
     def finish(self) -> None:
@@ -513,7 +529,8 @@ def build_dag(doc: m.GraphDocument) -> nx.MultiDiGraph:
         b.add_machine(mname, machine)
     b.finish()
     g = b.g
-    g.graph.update(document=doc, scopes=b.scopes, includes=b.includes, unresolved=b.unresolved)
+    g.graph.update(document=doc, scopes=b.scopes, includes=b.includes, unresolved=b.unresolved,
+                   value_inputs=b.value_list, reads=b.reads)
     return g
 
 
@@ -541,13 +558,13 @@ def inputs_of(dag: nx.MultiDiGraph, node: str, *, kind: str = DATA) -> list[tupl
 
 def _data_preds(dag: nx.MultiDiGraph, scope: str) -> tuple[list[str], dict[str, list[str]]]:
     """Members of `scope` in document order and, for each, the members it reads (data
-    edges, ports merged). Reads the adjacency directly: these queries run for every
-    document validated."""
+    edges, ports merged), from the ``reads`` table the builder keeps: these queries run
+    for every document validated."""
     members = dag.graph["scopes"][scope].nodes
     member_set = set(members)
-    pred = dag.pred
-    preds = {n: [u for u, keyed in pred[n].items() if u in member_set
-                 and any(d["kind"] == DATA for d in keyed.values())] for n in members}
+    reads = dag.graph["reads"]
+    empty: set[str] = set()
+    preds = {n: [u for u in reads.get(n, empty) if u in member_set] for n in members}
     return members, preds
 
 
@@ -637,17 +654,14 @@ def include_cycles(dag: nx.MultiDiGraph) -> list[list[str]]:
 def dependencies(dag: nx.MultiDiGraph, node: str, *, transitive: bool = True) -> set[str]:
     """The nodes `node` reads through data edges (parameters included); with
     `transitive`, everything upstream of it in its scope and the value nodes."""
-    pred = dag.pred
-
-    def reads(n: str) -> list[str]:
-        return [u for u, keyed in pred[n].items() if any(d["kind"] == DATA for d in keyed.values())]
-
+    reads = dag.graph["reads"]
+    empty: set[str] = set()
     if not transitive:
-        return set(reads(node))
+        return set(reads.get(node, empty))
     seen: set[str] = set()
     stack = [node]
     while stack:
-        for u in reads(stack.pop()):
+        for u in reads.get(stack.pop(), empty):
             if u not in seen:
                 seen.add(u)
                 stack.append(u)
@@ -721,23 +735,7 @@ def used_outside_machines(dag: nx.MultiDiGraph, scope: str) -> list[str]:
 
 def iter_value_inputs(dag: nx.MultiDiGraph) -> Iterable[tuple[str, str, Any, str, tuple]]:
     """(node id, port, expression as written, expected type, document path) of every value
-    input in the document: node keys, state actions, transition conditions."""
-    doc: m.GraphDocument = dag.graph["document"]
-    params = doc.parameters
-    for nid, a in dag.nodes(data=True):
-        if a["kind"] == "node" and not nid.endswith("/body"):
-            for port, value, want, suffix in value_inputs(a["spec"]):
-                yield nid, port, value, want, a["path"] + suffix
-        elif a["kind"] == "state":
-            st: m.StateSpec = a["spec"]
-            if st.clip is not None:
-                yield f"{nid}/body", "rate", st.rate, "float", a["path"] + ("rate",)
-            for prefix, action in (("on_enter", st.on_enter), ("on_exit", st.on_exit)):
-                for port, value, want, suffix in action_inputs(action, prefix, params):
-                    yield nid, port, value, want, a["path"] + suffix
-    for mname, machine in doc.machines.items():
-        sid = machine_scope_id(mname)
-        for i, tr in enumerate(machine.transitions):
-            if tr.when is not None:
-                src = f"{sid}/*" if tr.from_ == "*" else f"{sid}/states/{tr.from_}"
-                yield src, f"transitions[{i}].when", tr.when, "bool", ("machines", mname, "transitions", i, "when")
+    input in the document: node keys, state players' rates, state actions, transition
+    conditions (consumer: the source state, or ``*``). Expected types: ``float``,
+    ``bool``, or ``any`` (a `set:` of an unknown parameter)."""
+    return iter(dag.graph["value_inputs"])

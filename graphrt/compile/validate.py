@@ -534,12 +534,15 @@ class _Checker:
 
     def check_ways_out(self, mname: str, machine: m.MachineSpec, mpath: tuple, live: list[bool],
                        sends: dict[str, frozenset[str]]) -> None:
+        by_source: dict[str, list[tuple[int, m.TransitionSpec]]] = {}
+        for i, tr in enumerate(machine.transitions):
+            by_source.setdefault(tr.from_, []).append((i, tr))
+        global_targets = [tr.to for i, tr in by_source.get("*", ()) if live[i]]
         for s, st in machine.states.items():
             if st.final:
                 continue
-            local = [(i, tr) for i, tr in enumerate(machine.transitions) if tr.from_ == s]
-            out = any(live[i] for i, _ in local) or any(
-                live[i] and tr.to != s for i, tr in enumerate(machine.transitions) if tr.from_ == "*")
+            local = by_source.get(s, [])
+            out = any(live[i] for i, _ in local) or any(t != s for t in global_targets)
             if out:
                 continue
             if local:
