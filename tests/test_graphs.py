@@ -2,7 +2,6 @@
 look like a person, validate, and behave as the lecture's examples say."""
 from __future__ import annotations
 
-import fnmatch
 import importlib.util
 import json
 import math
