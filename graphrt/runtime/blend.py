@@ -600,17 +600,29 @@ def mirror(layout: PoseLayout, a: Pose, wa, *, out: Pose | None = None) -> tuple
     wa, pa = _present(wa, batch)
     dtype = a.floats.dtype
     c = layout.constants(dtype)
-    floats = a.floats[:, layout.float_mirror] * c["float_mirror_sign"]
-    quats = a.quats[:, layout.quat_mirror] * c["quat_reflect"].astype(a.quats.dtype)
+    floats = a.floats[:, layout.float_mirror]
+    floats *= c["float_mirror_sign"]
     table = layout.mirror_table
+    result = _out(out, a)
     if table is not None:
         # Model-space rigs: H1's table does the rest-frame corrections on the rig's part.
         rig_part = table.apply(Pose(a.floats[:, : layout.num_rig_floats], a.quats))
         floats[:, : layout.num_rig_floats] = rig_part.floats
-        quats = rig_part.quats
-    result = _out(out, a)
+        result.quats[...] = rig_part.quats
+    elif result.quats.shape[1]:
+        # Per component: gather the partner slots and flip the sign the plane asks for
+        # (no (…, 4) broadcast, contiguous for component-major buffers).
+        qm = layout.quat_mirror
+        same = layout._cache.get("quat_mirror_is_identity")
+        if same is None:
+            same = layout._cache["quat_mirror_is_identity"] = bool(np.all(qm == np.arange(qm.size)))
+        comps = [a.quats[..., i] if same else a.quats[..., i][:, qm] for i in range(4)]
+        for i, comp in enumerate(comps):
+            if layout.quat_reflect[i] < 0:
+                np.negative(comp, out=result.quats[..., i])
+            else:
+                result.quats[..., i] = comp
     result.floats[...] = floats
-    result.quats[...] = quats
     _rest_rows(layout, result, ~pa)
     return result, wa
 
