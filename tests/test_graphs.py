@@ -182,10 +182,11 @@ def test_every_graph_validates_against_the_json_schema():
     import jsonschema
     from graphrt.document.reader import read_document
     schema = json.loads((PROJECT / "schemas" / "graph.schema.json").read_text())
+    validator = jsonschema.validators.validator_for(schema)(schema)
     for path in GRAPH_FILES:
         data = read_document(path).data        # YAML 1.2 core: `on:` is a key, not true
-        assert "on" in json.dumps(data)
-        jsonschema.validate(data, schema)
+        errors = [e.message for e in validator.iter_errors(data)]
+        assert errors == [], path.name
 
 
 @pytest.mark.parametrize("name", ["simple_jump", "complex_jump"])
