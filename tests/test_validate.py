@@ -326,3 +326,16 @@ def test_docs_list_every_code_with_its_fix():
         row = next((line for line in text.splitlines() if line.startswith(f"| `{code}` |")), None)
         assert row is not None, f"docs/validation.md lacks a row for {code}"
         assert info.fix.replace("|", "\\|") in row, code
+
+
+@pytest.mark.parametrize("kind, count", [("bilinear", 3), ("trilinear", 7)])
+def test_bilinear_needs_4_inputs_and_trilinear_8(kind: str, count: int):
+    inputs = ", ".join(["a"] * count)
+    keys = "s: 0.5, t: 0.5" + (", u: 0.5" if kind == "trilinear" else "")
+    doc = (f"graphrt: 1\nrig: {{joints: {{root: {{channels: [rx]}}}}}}\nnodes:\n  a: {{type: pose, rest: true}}\n"
+           f"  b: {{type: {kind}, inputs: [{inputs}], {keys}}}\noutput: b\n")
+    result = validate_text(doc, load_assets=False)
+    (d,) = result.diagnostics
+    column = doc.splitlines()[4].index("[") + 1
+    assert (d.code, d.line, d.column, d.path) == ("bad-value", 5, column, ("nodes", "b", "inputs"))
+    assert f"got {count}" in d.message
