@@ -41,28 +41,29 @@ def evaluate_scope(st: RuntimeState, scope_id: int, rows: np.ndarray) -> tuple[P
     ops = scope.ops
     n = rows.shape[0]
     env = Env(st, rows, scope.machine)
-    coefs: list[list | None] = [None] * len(ops)
-    may: list[np.ndarray] = [None] * len(ops)  # type: ignore[list-item]
-    ones = np.ones(n, dtype=bool)
+    facts: list = [None] * len(ops)      # the op's factor values: scalars or (n,) arrays
+    coefs: list = [None] * len(ops)      # per input: coefficient (0: not read) or None
+    may: list = [None] * len(ops)        # may contribute: (n,) bool or True
     for i, op in enumerate(ops):
         if isinstance(op, PlayerOp):
-            may[i] = ~st.p_done[op.player, rows] if g.players[op.player].end == "stop" else ones
+            may[i] = ~st.p_done[op.player, rows] if g.players[op.player].end == "stop" else True
         elif op.inputs:
-            c = coefs[i] = pruning_coefficients(op, env, n)
-            acc = np.zeros(n, dtype=bool)
+            facts[i], coefs[i] = _factors(op, env, n)
+            acc = False
             for k, j in enumerate(op.inputs):
-                acc |= may[j] if c[k] is None else (may[j] & (c[k] != 0))
+                c = coefs[i][k]
+                acc = acc | (may[j] if c is None else (may[j] & (c != 0)))
             may[i] = acc
         else:
-            may[i] = ones
-    need: list[np.ndarray | None] = [None] * len(ops)
+            may[i] = True
+    need: list = [None] * len(ops)
     if st.prune:
-        need[scope.output] = ones
+        need[scope.output] = True
         # Machines are evaluated even where their weight is 0: their last pose is the
         # snapshot a later interrupted fade starts from, so it must not depend on pruning.
         for i, op in enumerate(ops):
             if isinstance(op, MachineOp):
-                need[i] = ones
+                need[i] = True
         for i in range(len(ops) - 1, -1, -1):
             ni = need[i]
             if ni is None:
@@ -72,18 +73,22 @@ def evaluate_scope(st: RuntimeState, scope_id: int, rows: np.ndarray) -> tuple[P
                 nk = ni & may[j] if c is None or c[k] is None else ni & may[j] & (c[k] != 0)
                 need[j] = nk if need[j] is None else need[j] | nk
     else:
-        need = [ones] * len(ops)
+        need = [True] * len(ops)
 
     poses: list[Pose | None] = [None] * len(ops)
     weights: list[np.ndarray | None] = [None] * len(ops)
     for i, op in enumerate(ops):
         sel = need[i]
-        if sel is None or not sel.any():
+        if sel is None or sel is False:
             continue
-        sub = None if sel.all() else np.flatnonzero(sel)
-        pose, w = _evaluate_op(st, op, rows, sub, env, poses, weights, coefs[i])
+        sub = None
+        if isinstance(sel, np.ndarray) and not sel.all():
+            if not sel.any():
+                continue
+            sub = np.flatnonzero(sel)
+        pose, w = _evaluate_op(st, op, rows, sub, env, poses, weights, facts[i], coefs[i])
         if sub is not None:
-            pose, w = _scatter(st, pose, w, sub, n)
+            pose, w = _scatter(pose, w, sub, n)
         poses[i], weights[i] = pose, w
     out = scope.output
     if poses[out] is None:   # only when n == 0
@@ -91,29 +96,46 @@ def evaluate_scope(st: RuntimeState, scope_id: int, rows: np.ndarray) -> tuple[P
     return poses[out], weights[out]
 
 
-def pruning_coefficients(op, env: Env, n: int) -> list:
-    """Per input: an (n,) coefficient array (0 where the input cannot matter), or None
-    where the input is always read."""
+def _value(expr, env: Env):
+    """A scalar for constant expressions, else an (n,) float array."""
+    if expr.fn is None:
+        return expr.const
+    return np.asarray(expr.fn(env), dtype=np.float64)
+
+
+def _unit(expr, env: Env):
+    v = _value(expr, env)
+    return min(max(v, 0.0), 1.0) if np.ndim(v) == 0 else np.clip(v, 0.0, 1.0)
+
+
+def _factors(op, env: Env, n: int) -> tuple[list, list]:
+    """(factor values, per-input coefficients) of a blend op. A coefficient is 0 where
+    the input cannot matter, None where the input is always read."""
     k = op.kind
     if k == "dissolve":
-        t = np.clip(values(op.factors[0], env, n), 0.0, 1.0)
-        return [1.0 - t, t]
+        t = _unit(op.factors[0], env)
+        return [t], [1.0 - t, t]
     if k in ("bilinear", "trilinear"):
-        f = [np.clip(values(x, env, n), 0.0, 1.0) for x in op.factors]
+        f = [_unit(x, env) for x in op.factors]
         out = []
         for corner in range(1 << len(f)):
-            c = np.ones(n)
+            c = 1.0
             for d, x in enumerate(f):
                 c = c * (x if (corner >> d) & 1 else 1.0 - x)
             out.append(c)
-        return out
+        return f, out
     if k == "blendspace":
         w = blendspace_weights(op, env, n)
-        return [w[:, s] for s in range(w.shape[1])]
+        return [w], [w[:, s] for s in range(w.shape[1])]
     if k == "combine":
-        parts = [np.clip(values(w, env, n), 0.0, 1.0) for w in op.weights]
-        return ([None] if op.has_base else []) + parts
-    return [None] * len(op.inputs)
+        parts = [_unit(w, env) for w in op.weights]
+        return parts, ([None] if op.has_base else []) + parts
+    return [_value(f, env) for f in op.factors], [None] * len(op.inputs)
+
+
+def _sl(v, sub):
+    """`v` restricted to rows `sub` (scalars stay scalars)."""
+    return v if sub is None or np.ndim(v) == 0 else v[sub]
 
 
 def _take(pose: Pose, w: np.ndarray, sub):
@@ -122,19 +144,20 @@ def _take(pose: Pose, w: np.ndarray, sub):
     return Pose(pose.floats[sub], pose.quats[sub]), w[sub]
 
 
-def _scatter(st: RuntimeState, pose: Pose, w: np.ndarray, sub: np.ndarray, n: int):
-    """A full-batch pose with `pose` in rows `sub`, the rest pose (weight 0) elsewhere.
+def _scatter(pose: Pose, w: np.ndarray, sub: np.ndarray, n: int):
+    """A full-batch pose with `pose` in rows `sub`, zeros (weight 0) elsewhere.
     Consumers never read the other rows: there the input's coefficient or weight is 0,
     and it is passed to the blend functions as absent."""
-    full = st.graph.layout.rest_pose(n, st.dtype)
-    full.floats[sub] = pose.floats
-    full.quats[sub] = pose.quats
+    floats = np.zeros((n,) + pose.floats.shape[1:], dtype=pose.floats.dtype)
+    quats = np.zeros((n,) + pose.quats.shape[1:], dtype=pose.quats.dtype)
+    floats[sub] = pose.floats
+    quats[sub] = pose.quats
     wf = np.zeros(n)
     wf[sub] = w
-    return full, wf
+    return Pose(floats, quats), wf
 
 
-def _evaluate_op(st: RuntimeState, op, rows: np.ndarray, sub, env: Env, poses, weights, coefs):
+def _evaluate_op(st: RuntimeState, op, rows: np.ndarray, sub, env: Env, poses, weights, facts, coefs):
     g = st.graph
     layout = g.layout
     r = rows if sub is None else rows[sub]
@@ -150,18 +173,21 @@ def _evaluate_op(st: RuntimeState, op, rows: np.ndarray, sub, env: Env, poses, w
     ins = []
     for k, j in enumerate(op.inputs):
         if poses[j] is None:
-            ins.append((layout.rest_pose(m, st.dtype), np.zeros(m)))
+            ins.append((None, 0.0))
             continue
         pose, w = _take(poses[j], weights[j], sub)
         c = coefs[k]
         if c is not None:
-            w = w * ((c if sub is None else c[sub]) != 0)
+            w = w * (_sl(c, sub) != 0)
         ins.append((pose, w))
-    e = env if sub is None else Env(st, r, env.machine)
+    if any(p is None for p, _ in ins):
+        rest = layout.rest_pose(m, st.dtype)
+        ins = [(rest, np.zeros(m)) if p is None else (p, w) for p, w in ins]
+    f = [_sl(x, sub) for x in facts]
     k = op.kind
     if k == "dissolve":
         (a, wa), (b, wb) = ins
-        return blend.dissolve(layout, a, wa, b, wb, values(op.factors[0], e, m))
+        return blend.dissolve(layout, a, wa, b, wb, f[0])
     if k == "add":
         (a, wa), (b, wb) = ins
         return blend.add(layout, a, wa, b, wb)
@@ -170,21 +196,18 @@ def _evaluate_op(st: RuntimeState, op, rows: np.ndarray, sub, env: Env, poses, w
         return blend.subtract(layout, a, wa, b, wb)
     if k == "scale":
         (a, wa), = ins
-        return blend.scale(layout, a, wa, values(op.factors[0], e, m))
+        return blend.scale(layout, a, wa, f[0])
     if k == "add_scale":
         (a, wa), (b, wb) = ins
-        return blend.add_scale(layout, a, wa, b, wb, values(op.factors[0], e, m))
+        return blend.add_scale(layout, a, wa, b, wb, f[0])
     if k in ("bilinear", "trilinear"):
-        return blend.multilinear(layout, [p for p, _ in ins], [w for _, w in ins],
-                                 [values(f, e, m) for f in op.factors])
+        return blend.multilinear(layout, [p for p, _ in ins], [w for _, w in ins], f)
     if k == "blendspace":
-        coeffs = blendspace_weights(op, e, m)
-        return blend.weighted(layout, [p for p, _ in ins], [w for _, w in ins], coeffs)
+        return blend.weighted(layout, [p for p, _ in ins], [w for _, w in ins], f[0])
     if k == "combine":
         base, wbase = (ins[0] if op.has_base else (None, None))
         parts_in = ins[1:] if op.has_base else ins
-        parts = [blend.CombinePart(p, w, op.masks[i], values(op.weights[i], e, m))
-                 for i, (p, w) in enumerate(parts_in)]
+        parts = [blend.CombinePart(p, w, op.masks[i], f[i]) for i, (p, w) in enumerate(parts_in)]
         return blend.combine(layout, base, wbase, parts)
     if k == "mirror":
         (a, wa), = ins
@@ -241,43 +264,49 @@ def evaluate_machine(st: RuntimeState, mid: int, rows: np.ndarray) -> tuple[Pose
     n = rows.shape[0]
     cur = st.cur[mid, rows]
     src = st.src[mid, rows]
-    out = layout.rest_pose(n, st.dtype)
-    w_out = np.zeros(n)
     fading = src != NO_SOURCE
     any_fade = bool(fading.any())
-    src_pose = layout.rest_pose(n, st.dtype) if any_fade else None
-    src_w = np.zeros(n) if any_fade else None
     live_src = src >= 0
     states = np.unique(cur) if not live_src.any() else np.union1d(cur, src[live_src])
-    for s in states:
-        sel_c = cur == s
-        sel = sel_c | (src == s) if any_fade else sel_c
-        pose, w = evaluate_scope(st, mach.states[int(s)].body, rows[sel])
-        idx = np.flatnonzero(sel)
-        in_c = sel_c[idx]
-        out.floats[idx[in_c]] = pose.floats[in_c]
-        out.quats[idx[in_c]] = pose.quats[in_c]
-        w_out[idx[in_c]] = w[in_c]
-        if any_fade and not in_c.all():
-            in_s = ~in_c
-            src_pose.floats[idx[in_s]] = pose.floats[in_s]
-            src_pose.quats[idx[in_s]] = pose.quats[in_s]
-            src_w[idx[in_s]] = w[in_s]
-    if any_fade:
-        snap = src == SNAPSHOT
-        if snap.any():
-            r = rows[snap]
-            src_pose.floats[snap] = st.snap_f[mid][r]
-            src_pose.quats[snap] = st.snap_q[mid][r]
-            src_w[snap] = 1.0
-        f = np.flatnonzero(fading)
-        u = fade_weight(st, mid, rows[f])
-        a = Pose(src_pose.floats[f], src_pose.quats[f])
-        b = Pose(out.floats[f], out.quats[f])
-        mixed, wm = blend.dissolve(layout, a, src_w[f], b, w_out[f], u)
-        out.floats[f] = mixed.floats
-        out.quats[f] = mixed.quats
-        w_out[f] = wm
+    if states.shape[0] == 1 and not any_fade:
+        # Every row in one state, no fade: the body's pose is the machine's.
+        out, w_out = evaluate_scope(st, mach.states[int(states[0])].body, rows)
+    else:
+        out = Pose(np.empty((n, layout.num_floats), st.dtype), np.empty((n, layout.num_quats, 4), st.dtype))
+        w_out = np.zeros(n)
+        src_pose = Pose(np.zeros_like(out.floats), np.zeros_like(out.quats)) if any_fade else None
+        src_w = np.zeros(n) if any_fade else None
+        for s in states:
+            sel_c = cur == s
+            sel = sel_c | (src == s) if any_fade else sel_c
+            pose, w = evaluate_scope(st, mach.states[int(s)].body, rows[sel])
+            idx = np.flatnonzero(sel)
+            in_c = sel_c[idx]
+            if in_c.all():
+                out.floats[idx], out.quats[idx], w_out[idx] = pose.floats, pose.quats, w
+            else:
+                out.floats[idx[in_c]] = pose.floats[in_c]
+                out.quats[idx[in_c]] = pose.quats[in_c]
+                w_out[idx[in_c]] = w[in_c]
+                in_s = ~in_c
+                src_pose.floats[idx[in_s]] = pose.floats[in_s]
+                src_pose.quats[idx[in_s]] = pose.quats[in_s]
+                src_w[idx[in_s]] = w[in_s]
+        if any_fade:
+            snap = src == SNAPSHOT
+            if snap.any():
+                r = rows[snap]
+                src_pose.floats[snap] = st.snap_f[mid][r]
+                src_pose.quats[snap] = st.snap_q[mid][r]
+                src_w[snap] = 1.0
+            f = np.flatnonzero(fading)
+            u = fade_weight(st, mid, rows[f])
+            a = Pose(src_pose.floats[f], src_pose.quats[f])
+            b = Pose(out.floats[f], out.quats[f])
+            mixed, wm = blend.dissolve(layout, a, src_w[f], b, w_out[f], u)
+            out.floats[f] = mixed.floats
+            out.quats[f] = mixed.quats
+            w_out[f] = wm
     if mach.has_fades:
         st.last_f[mid][rows] = out.floats
         st.last_q[mid][rows] = out.quats
