@@ -52,8 +52,16 @@ def test_assets_regenerate_identically(tool, tmp_path):
     fresh = sorted(p.relative_to(tmp_path) for p in written)
     assert fresh == committed, "graphs/ holds other assets than tools/make_assets.py writes"
     for rel in fresh:
-        assert (tmp_path / rel).read_bytes() == (GRAPHS / rel).read_bytes(), \
-            f"{rel} differs from what tools/make_assets.py writes: run it and commit the result"
+        new, old = (tmp_path / rel).read_text(), (GRAPHS / rel).read_text()
+        if new == old:
+            continue
+        # identical but for the last printed digit (another CPU's libm rounding)?
+        a, b = new.split(), old.split()
+        assert len(a) == len(b), f"{rel} differs from what tools/make_assets.py writes: run it and commit the result"
+        for x, y in zip(a, b):
+            if x != y:
+                assert float(x) == pytest.approx(float(y), abs=1.5e-6), \
+                    f"{rel}: {x} != {y}; run tools/make_assets.py and commit the result"
 
 
 def test_rig_is_a_mirrorable_humanoid_with_limits(rig):
