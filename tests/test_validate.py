@@ -339,3 +339,53 @@ def test_bilinear_needs_4_inputs_and_trilinear_8(kind: str, count: int):
     column = doc.splitlines()[4].index("[") + 1
     assert (d.code, d.line, d.column, d.path) == ("bad-value", 5, column, ("nodes", "b", "inputs"))
     assert f"got {count}" in d.message
+
+
+def test_inline_rig_layout_rest_limits_mirror_and_masks():
+    from graphrt.compile.inline_rig import build_inline_rig
+    from graphrt.document import models as m
+    spec = m.RigSpec.model_validate({
+        "joints": {
+            "hips": {"offset": [0, 1, 0], "channels": ["tx", "ty", "tz", "quat"], "rest_rotation": [1, 0, 0, 0]},
+            "leg_l": {"parent": "hips", "offset": [0.1, 0, 0], "channels": ["rx", "rz"], "rest": {"rx": 0.2},
+                      "limits": {"rx": [-1.0, 2.0]}},
+            "leg_r": {"parent": "hips", "offset": [-0.1, 0, 0], "channels": ["rx", "rz"], "euler_order": "xyz"},
+        },
+        "floats": {"blink": {"kind": "scalar", "rest": 0.5, "min": 0.0, "max": 1.0},
+                   "leg_r.rz": {"max": 0.7}},
+        "masks": {"left": ["*_l"]},
+    })
+    rig, problems = build_inline_rig(spec, "doc")
+    assert problems == []
+    assert rig.name == "doc" and rig.joint_names == ["hips", "leg_l", "leg_r"]
+    assert rig.float_names == ["hips.tx", "hips.ty", "hips.tz", "leg_l.rx", "leg_l.rz", "leg_r.rx", "leg_r.rz", "blink"]
+    assert rig.quat_names == ["hips"]
+    floats = {f.name: f for f in rig.floats}
+    assert floats["hips.ty"].rest == 1.0 and floats["leg_l.rx"].rest == pytest.approx(0.2)
+    assert (floats["leg_l.rx"].min, floats["leg_l.rx"].max) == (-1.0, 2.0)
+    assert floats["leg_r.rz"].max == 0.7 and floats["blink"].rest == 0.5 and floats["blink"].joint == -1
+    leg_r = rig.joints[2]
+    assert leg_r.parent == 0 and leg_r.euler == (5, 6) and leg_r.euler_order == "xyz"
+    assert rig.joints[1].euler == (4, 3)            # zyx order: rz then rx
+    assert rig.joints[0].translation == (0, 1, 2) and rig.joints[0].quat == 0
+    # partners by name: leg_l.rx <-> leg_r.rx
+    assert floats["leg_l.rx"].mirror == rig.float_index("leg_r.rx")
+    assert dict(rig.masks) == {"left": ("*_l",)}
+
+
+def test_inline_rig_problems_point_into_the_rig():
+    doc = """graphrt: 1
+rig:
+  joints:
+    hips: {channels: [rx]}
+    spine: {parent: hips, channels: [rx], rest: {ry: 0.1}}
+  floats:
+    extra: {joint: chest}
+nodes:
+  p: {type: pose, values: {spine.rx: 0.1, extra: 1.0}}
+output: p
+"""
+    result = validate_text(doc, load_assets=False)
+    assert [(d.code, d.line, d.path) for d in result.diagnostics] == [
+        ("unknown-channel", 5, ("rig", "joints", "spine", "rest", "ry")),
+        ("unknown-joint", 7, ("rig", "floats", "extra", "joint"))]

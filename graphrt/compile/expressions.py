@@ -74,7 +74,6 @@ def environment(parameters: Mapping[str, Any]) -> tuple[tuple[str, str], ...]:
     return tuple(sorted(env.items()))
 
 
-@lru_cache(maxsize=65536, typed=True)
 def _check(source: Any, expected: str, env: tuple[tuple[str, str], ...], limits: Limits) -> tuple[Problem, ...]:
     tree = _parse(source, limits)
     if isinstance(tree, E.ExprError):
@@ -84,19 +83,48 @@ def _check(source: Any, expected: str, env: tuple[tuple[str, str], ...], limits:
     return tuple((d.code, d.message, (d.column - 1) if offset_ok and d.column else None, d.hint) for d in diags)
 
 
-def check_value(source: Any, expected: str, env: tuple[tuple[str, str], ...], node_names: set[str] | frozenset[str],
-                limits: Limits = DEFAULT_LIMITS) -> list[Problem]:
-    """Problems of one value: (code, message, offset in the text or None, hint).
+class Checker:
+    """Cached checks for one set of names (a document's parameters) and limits: a
+    thousand documents with the same parameters share one checker and its results."""
 
-    An unknown name that is a node of the consumer's graph comes back with message None:
-    the DAG reports it as a `port-type` problem (a pose where a value belongs)."""
-    out = []
-    for code, message, offset, hint in _check(source, expected, env, limits):
-        if code == "unknown-name" and node_names and message and _quoted_name(message) in node_names:
-            out.append((code, None, offset, hint))
-        else:
-            out.append((code, message, offset, hint))
-    return out
+    def __init__(self, env: tuple[tuple[str, str], ...], limits: Limits):
+        self.env = env
+        self.limits = limits
+        self._results: dict[tuple[Any, type, str], tuple[Problem, ...]] = {}
+
+    def problems(self, source: Any, expected: str) -> tuple[Problem, ...]:
+        key = (source, type(source), expected)      # type: 1, 1.0 and True are equal keys otherwise
+        found = self._results.get(key)
+        if found is None:
+            if len(self._results) > 65536:
+                self._results.clear()
+            found = self._results[key] = _check(source, expected, self.env, self.limits)
+        return found
+
+    def check_value(self, source: Any, expected: str, node_names: "set[str] | frozenset[str]") -> list[Problem]:
+        """Problems of one value: (code, message, offset in the text or None, hint).
+
+        An unknown name that is a node of the consumer's graph comes back with message
+        None: the DAG reports it as a `port-type` problem (a pose where a value belongs)."""
+        out = []
+        for code, message, offset, hint in self.problems(source, expected):
+            if code == "unknown-name" and node_names and message and _quoted_name(message) in node_names:
+                out.append((code, None, offset, hint))
+            else:
+                out.append((code, message, offset, hint))
+        return out
+
+
+@lru_cache(maxsize=256)
+def checker(env: tuple[tuple[str, str], ...], limits: Limits = DEFAULT_LIMITS) -> Checker:
+    """The shared `Checker` for `env` (see `environment`) and `limits`."""
+    return Checker(env, limits)
+
+
+def check_value(source: Any, expected: str, env: tuple[tuple[str, str], ...], node_names: "set[str] | frozenset[str]",
+                limits: Limits = DEFAULT_LIMITS) -> list[Problem]:
+    """`Checker.check_value` through the shared checker for `env` and `limits`."""
+    return checker(env, limits).check_value(source, expected, node_names)
 
 
 def _quoted_name(message: str) -> str | None:

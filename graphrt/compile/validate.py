@@ -281,10 +281,10 @@ class _Checker:
     # -- expressions ---------------------------------------------------------------------------
     def check_expressions(self) -> None:
         from . import expressions as X
-        env = X.environment(self.doc.parameters)
+        check = X.checker(X.environment(self.doc.parameters), self.limits).check_value
         for nid, port, value, want, path in D.iter_value_inputs(self.dag):
             node_names = self.local_node_names(nid)
-            for code, message, offset, hint in X.check_value(value, want, env, node_names, self.limits):
+            for code, message, offset, hint in check(value, want, node_names):
                 if code == "unknown-name" and message is None:
                     continue       # a node named where a value goes: reported as port-type
                 self.diags.append(self._expr_diag(code, message, path, offset, hint))
