@@ -468,51 +468,47 @@ class _Builder:
         """Cross-scope edges that need every scope built: include and event edges, and the
         events each subgraph / machine use can send."""
         recursive = {s for cycle in include_cycles_of(self.includes) for s in cycle}
-        sends_cache: dict[str, frozenset[str]] = {}
-
-        def scope_sends(sid: str, stack: tuple = ()) -> frozenset[str]:
-            if sid in sends_cache:
-                return sends_cache[sid]
-            if sid in stack:
-                return frozenset()
-            sc = self.scopes[sid]
-            if sc.kind == MACHINE:
-                finals = [n for n in sc.nodes if self.attrs[n].get("final")]
-                out = frozenset({"END"}) if finals else frozenset()
-            else:
-                acc: set[str] = set()
-                for n in sc.nodes:
-                    acc |= node_sends(n, stack + (sid,))
-                out = frozenset(acc)
-            sends_cache[sid] = out
-            return out
-
-        def node_sends(nid: str, stack: tuple) -> frozenset[str]:
-            a = self.attrs[nid]
-            target = a.get("target")
-            if a["kind"] == "node" and a["type"] == "graph" and target:
-                return scope_sends(target, stack)
-            if a["kind"] == "node" and a["type"] == "state_machine" and target:
-                return scope_sends(target, stack)
-            return a["sends"]
-
-        for nid, a in list(self.g.nodes(data=True)):
+        self.sends_cache: dict[str, frozenset[str]] = {}
+        for nid, a in list(self.attrs.items()):
             if a["kind"] != "node" or a["type"] not in ("graph", "state_machine") or not a.get("target"):
                 continue
-            a["sends"] = node_sends(nid, ())
+            a["sends"] = self.node_sends(nid, ())
             target = self.scopes[a["target"]]
             recursive_use = a["scope"] in recursive and a["target"] in recursive
             if target.output and not recursive_use:
-                self.edge(target.output, nid, "include", kind=INCLUDE, port="include",
-                                type=POSE, path=a["path"])
+                self.edge(target.output, nid, "include", kind=INCLUDE, port="include", type=POSE, path=a["path"])
         for sid, sc in self.scopes.items():
             if sc.kind != STATE:
                 continue
-            body_id, state_id = sc.output, f"{sid}"
+            body_id, state_id = sc.output, sid
             sends = self.attrs[body_id]["sends"]
             if sends:
                 self.edge(body_id, state_id, "events", kind=EVENT, port="events", type="event",
-                                path=sc.path, events=sends)
+                          path=sc.path, events=sends)
+
+    def scope_sends(self, sid: str, stack: tuple) -> frozenset[str]:
+        """Events a scope's nodes can send (a machine: END when it has a final state)."""
+        if sid in self.sends_cache:
+            return self.sends_cache[sid]
+        if sid in stack:
+            return frozenset()
+        sc = self.scopes[sid]
+        if sc.kind == MACHINE:
+            out = frozenset({"END"}) if any(self.attrs[n].get("final") for n in sc.nodes) else frozenset()
+        else:
+            acc: set[str] = set()
+            for n in sc.nodes:
+                acc |= self.node_sends(n, stack + (sid,))
+            out = frozenset(acc)
+        self.sends_cache[sid] = out
+        return out
+
+    def node_sends(self, nid: str, stack: tuple) -> frozenset[str]:
+        a = self.attrs[nid]
+        target = a.get("target")
+        if a["kind"] == "node" and a["type"] in ("graph", "state_machine") and target:
+            return self.scope_sends(target, stack)
+        return a["sends"]
 
 
 def build_dag(doc: m.GraphDocument) -> nx.MultiDiGraph:
@@ -552,7 +548,7 @@ def data_edges(dag: nx.MultiDiGraph) -> Iterator[tuple[str, str, dict]]:
 
 def inputs_of(dag: nx.MultiDiGraph, node: str, *, kind: str = DATA) -> list[tuple[str, str, dict]]:
     """(port, source node, edge attributes) of `node`'s incoming edges of `kind`."""
-    return [(d["port"], u, d) for u, keyed in dag.pred[node].items() for d in keyed.values()
+    return [(d["port"], u, d) for u, keyed in dag._pred[node].items() for d in keyed.values()
             if d["kind"] == kind]
 
 
@@ -670,14 +666,15 @@ def dependencies(dag: nx.MultiDiGraph, node: str, *, transitive: bool = True) ->
 
 def states_of(dag: nx.MultiDiGraph, machine_scope: str) -> list[str]:
     """State node ids of a machine scope (``machines/NAME``), in document order."""
-    return [n for n in dag.graph["scopes"][machine_scope].nodes if dag.nodes[n]["kind"] == "state"]
+    return [n for n in dag.graph["scopes"][machine_scope].nodes if dag._node[n]["kind"] == "state"]
 
 
 def transitions_of(dag: nx.MultiDiGraph, machine_scope: str) -> list[tuple[str, str, dict]]:
     """(source, target, attributes) of a machine's resolved transitions, in priority
     order of the document (``index``); the source of a global one is ``machines/NAME/*``."""
     members = set(dag.graph["scopes"][machine_scope].nodes)
-    out = [(u, v, d) for u in members for _u, v, d in dag.out_edges(u, data=True) if d["kind"] == TRANSITION]
+    out = [(u, v, d) for u in members for v, keyed in dag._succ[u].items() for d in keyed.values()
+           if d["kind"] == TRANSITION]
     out.sort(key=lambda e: e[2]["index"])
     return out
 

@@ -175,6 +175,10 @@ class _Checker:
         self.diags: list[Diagnostic] = []
         self.dag: nx.MultiDiGraph = D.build_dag(self.doc)
         self.scopes = D.scopes(self.dag)
+        # The node attribute dicts, read directly: `dag.nodes` is a view that networkx
+        # caches on the graph, a reference cycle that keeps every validated DAG alive
+        # until the cyclic collector runs (a large cost over a batch of documents).
+        self.nodes: dict[str, dict] = self.dag._node
         self.rig: Rig | None = None
         self.clips: dict[str, Clip] = {}
         self.masks: dict[str, tuple[str, ...]] = {}
@@ -229,7 +233,7 @@ class _Checker:
                             u.path, hint=_did_you_mean(u.name, u.candidates))
             elif u.what == "value-port-node":
                 from .expressions import name_offset
-                value = self.dag.nodes[u.node]["exprs"].get(u.port) if u.node in self.dag else None
+                value = self.nodes[u.node]["exprs"].get(u.port) if u.node in self.nodes else None
                 self.report("port-type", f"`{u.port}` takes a value (a number, parameter or expression), but "
                             f"'{u.name}' is a node of {where} (a pose)", u.path,
                             hint="read a parameter instead, e.g. a float parameter set by the host",
@@ -306,17 +310,17 @@ class _Checker:
 
     def local_node_names(self, nid: str) -> frozenset[str]:
         """Names of the nodes of `nid`'s graph scope (empty for machines and states)."""
-        attrs = self.dag.nodes.get(nid)
+        attrs = self.nodes.get(nid)
         sid = attrs["scope"] if attrs is not None else None
         cache = self.__dict__.setdefault("_local_names", {})
         if sid not in cache:
             scope = self.scopes.get(sid)
             cache[sid] = frozenset() if scope is None or scope.kind not in (D.GRAPH, D.SUBGRAPH) else \
-                frozenset(self.dag.nodes[n]["name"] for n in scope.nodes)
+                frozenset(self.nodes[n]["name"] for n in scope.nodes)
         return cache[sid]
 
     def check_machine_context(self, nid: str, names: list[str], path: tuple, value: Any) -> None:
-        scope_id = self.dag.nodes[nid]["scope"] if nid in self.dag else ""
+        scope_id = self.nodes[nid]["scope"] if nid in self.nodes else ""
         scope = self.scopes[scope_id]
         if scope.kind in (D.MACHINE, D.STATE):
             return
@@ -366,7 +370,7 @@ class _Checker:
                 located = [(self.marks.locate(p), i, p) for i, (u, v) in enumerate(edges)
                            if (p := self.edge_path(u, v)) is not None]
                 _mark, start, path = min(located)
-                names = [self.dag.nodes[cycle[(start + k) % n]]["name"] for k in range(n)]
+                names = [self.nodes[cycle[(start + k) % n]]["name"] for k in range(n)]
                 loop = " → ".join(names + [names[0]])
                 self.report("dataflow-cycle", f"dataflow cycle in {_scope_words(scope)}: {loop}", path, hint="a node may not depend on its own output")
 
@@ -403,12 +407,12 @@ class _Checker:
             needed = D.dependencies(self.dag, scope.output) | {scope.output}
             for n in scope.nodes:
                 if n not in needed:
-                    name = self.dag.nodes[n]["name"]
+                    name = self.nodes[n]["name"]
                     self.report("unused-node", f"node '{name}' of {_scope_words(scope)} does not reach its output",
-                                self.dag.nodes[n]["path"], key=True)
+                                self.nodes[n]["path"], key=True)
 
     def check_blendspaces(self) -> None:
-        for nid, a in self.dag.nodes(data=True):
+        for nid, a in self.nodes.items():
             if a["kind"] != "node" or a["type"] != "blendspace":
                 continue
             spec: m.BlendspaceNode = a["spec"]
@@ -440,7 +444,7 @@ class _Checker:
         known = set(BUILTIN_EVENTS) | set(self.doc.events)
         for c in self.doc.clips.values():
             known |= set(c.markers) | set(c.events)
-        for _nid, a in self.dag.nodes(data=True):
+        for _nid, a in self.nodes.items():
             known |= a["sends"]
         self._known_events = known
         return known
@@ -462,7 +466,7 @@ class _Checker:
             sid = D.machine_scope_id(mname)
             mpath = ("machines", mname)
             states = machine.states
-            sends = {s: self.dag.nodes[f"{sid}/states/{s}/body"]["sends"] for s in states}
+            sends = {s: self.nodes[f"{sid}/states/{s}/body"]["sends"] for s in states}
             all_sends = set().union(*sends.values()) if sends else set()
             # events and what each transition waits for
             live: list[bool] = []
@@ -625,7 +629,7 @@ class _Checker:
                 return self.load_cached(("rig", resolved, freeze(options)), resolved, path,
                                         lambda: _formats().load_rig(resolved, **options))
         needs = bool(self.doc.clips) or any(
-            a["kind"] == "node" and a["type"] == "pose" for _n, a in self.dag.nodes(data=True))
+            a["kind"] == "node" and a["type"] == "pose" for _n, a in self.nodes.items())
         if needs:
             self.report("no-rig", "the document names no rig, and no clip file (BVH, glTF) can give one", (),
                         hint="add `rig: path/to/rig.skel` (or .bvh, .gltf, or an inline rig mapping)")
@@ -743,7 +747,7 @@ class _Checker:
         for mname, globs in rig.masks.items():
             if mname not in self.doc.masks and isinstance(self.doc.rig, (m.RigSpec, m.RigFileSpec)):
                 self.check_globs(rig, list(globs), ("rig", "masks", mname), f"mask '{mname}': ")
-        for nid, a in self.dag.nodes(data=True):
+        for nid, a in self.nodes.items():
             if a["kind"] != "node" or a["type"] != "combine":
                 continue
             for i, part in enumerate(a["spec"].parts):
@@ -771,7 +775,7 @@ class _Checker:
         rig = self.rig
         assert rig is not None
         floats = set(rig.float_names)
-        for nid, a in self.dag.nodes(data=True):
+        for nid, a in self.nodes.items():
             if a["kind"] == "node" and a["type"] == "pose" and a["spec"].values:
                 for ch in a["spec"].values:
                     if ch not in floats and ch not in MOVER_CHANNELS:
