@@ -328,23 +328,37 @@ def _walls(config: MoverConfig, old: np.ndarray, pos: np.ndarray) -> tuple[np.nd
     limits = config.plane_offsets + r
     lo = config.box_min - np.array([r, 0.0, r])
     hi = config.box_max + np.array([r, 0.0, r])
+    # Contact (within _TOUCH) contains penetration: when nothing touches, nothing moves.
+    touching = _touching(pos, normals, limits, lo, hi)
+    if not touching.any():
+        return pos, touching
     pos = pos.copy()
     for _ in range(2):
+        changed = False
         if normals.shape[0]:
             gap = pos @ normals.T - limits                    # (B, P); < 0: inside a wall
             if (gap < 0).any():
                 pos -= np.minimum(gap, 0.0) @ normals
+                changed = True
         if lo.shape[0]:
             inside = _in_boxes(pos, lo, hi, 0.0)
             if inside.any():
                 for q in np.flatnonzero(inside.any(axis=0)):
                     _push_out_of_box(pos, old, inside[:, q], lo[q], hi[q])
+                changed = True
+        if not changed:
+            break
+    return pos, _touching(pos, normals, limits, lo, hi)
+
+
+def _touching(pos: np.ndarray, normals: np.ndarray, limits: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """(B,) within _TOUCH of a wall plane or a grown box (or inside one)."""
     touching = np.zeros(pos.shape[0], dtype=bool)
     if normals.shape[0]:
         touching |= ((pos @ normals.T - limits) <= _TOUCH).any(axis=1)
     if lo.shape[0]:
         touching |= _in_boxes(pos, lo, hi, _TOUCH).any(axis=1)
-    return pos, touching
+    return touching
 
 
 def _in_boxes(pos: np.ndarray, lo: np.ndarray, hi: np.ndarray, grow: float) -> np.ndarray:
