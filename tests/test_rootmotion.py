@@ -11,7 +11,7 @@ from graphrt.clip import Clip, Extrapolation, FloatTrack, Interpolation
 from graphrt.pose import Pose
 from graphrt.runtime import mover, players
 from graphrt.runtime.rootmotion import (RootMotion, compose, extract_root_motion, heading, initial_frame,
-                                        invert, power)
+                                        invert, mover_delta, power)
 
 CMU_SCALE = 0.056444        # CMU BVH units (inches / 0.45) to metres
 PROPS = settings(max_examples=40, deadline=None)
@@ -149,6 +149,7 @@ def test_turning_loop_composes_full_cycles():
     np.testing.assert_allclose(rm.delta(old, new)[0], expect, atol=1e-12)
     # Backwards across the wrap is the inverse.
     np.testing.assert_allclose(rm.delta(new, old)[0], invert(expect), atol=1e-12)
+    np.testing.assert_allclose(mover_delta(ex, old, new), rm.delta(old, new), atol=0)
 
 
 def test_clip_without_mover_channels_has_no_motion():

@@ -38,7 +38,8 @@ from ..rig import Rig
 from .layout import MOVER_CHANNELS
 from .players import PlayerState
 
-__all__ = ["extract_root_motion", "RootMotion", "heading", "compose", "invert", "power"]
+__all__ = ["extract_root_motion", "RootMotion", "mover_delta", "initial_frame", "heading", "compose",
+           "invert", "power"]
 
 _TX, _TY, _TZ, _RX, _RY, _RZ = range(6)
 
@@ -306,3 +307,14 @@ class RootMotion:
         middle = compose(compose(s, power(self.cycle, wraps[rows])), invert(s))
         direct[rows] = compose(compose(invert(m0[rows]), middle), m1[rows])
         return direct
+
+
+def mover_delta(clip: Clip, old: PlayerState, new: PlayerState) -> np.ndarray:
+    """(B, 6) mover displacement of `clip` from player state `old` to `new` (loop wraps
+    included; in the heading at `old`). Builds the clip's `RootMotion` once and caches it
+    on the clip."""
+    rm = clip.__dict__.get("_root_motion")
+    if rm is None:
+        rm = RootMotion.build(clip)
+        object.__setattr__(clip, "_root_motion", rm)
+    return rm.delta(old, new)
