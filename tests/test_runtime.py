@@ -266,3 +266,12 @@ def test_frame_event_arrays_name_what_happened():
     from graphrt.runtime.events import ENTER, EXIT, EXTERNAL
     assert {EXTERNAL, ENTER, EXIT} <= set(int(k) for k in kinds)
     assert f.events.of("GO").instance.tolist() == [0]
+
+
+def test_named_sync_group_shares_one_phase():
+    crowd = load("named_sync").instantiate(2)
+    for k in range(1, 51):
+        crowd.update(DT)
+        phases = crowd._st.p_time[:, 0] / np.array([1.0, 2.0])
+        # equal weights: Σ ŵᵢ/dᵢ = (1/1 + 1/2) / 2 = 0.75 cycles per second
+        np.testing.assert_allclose(phases, np.mod(0.75 * k * DT, 1.0), atol=1e-12)

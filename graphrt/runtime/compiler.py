@@ -270,16 +270,20 @@ class Compiler:
         return gid
 
     def _named_syncs(self) -> None:
+        """Clip `sync: NAME` groups: players of one name in one scope share a phase, each
+        weighing the same (a `sync: true` node's group takes precedence)."""
         for name, pids in self._named.items():
-            pids = [p for p in pids if self.program.players[p].sync < 0]
-            if not pids:
-                continue
-            gid = len(self.program.syncs)
-            scope = self.program.players[pids[0]].scope
-            self.program.syncs.append(SyncGroup(gid, name, scope, -1, tuple(pids)))
-            for pid in pids:
-                p = self.program.players[pid]
-                self.program.players[pid] = replace(p, sync=gid)
+            by_scope: dict[int, list[int]] = {}
+            for p in pids:
+                if self.program.players[p].sync < 0:
+                    by_scope.setdefault(self.program.players[p].scope, []).append(p)
+            for scope, members in by_scope.items():
+                gid = len(self.program.syncs)
+                self.program.syncs.append(SyncGroup(gid, name, scope, -1, tuple(members)))
+                for pid in members:
+                    self.program.players[pid] = replace(self.program.players[pid], sync=gid)
+                sc = self.program.scopes[scope]
+                self.program.scopes[scope] = replace(sc, syncs=sc.syncs + (gid,))
 
     # -- machines ---------------------------------------------------------------------------
     def _machine(self, name: str, path: str, scope: int, op_index: int, ctx: _Context) -> int:
