@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 import graphrt
-from graphrt.runtime.trace import CAUSE_CONDITION, CAUSE_DEFERRED, CAUSE_EVENT
+from graphrt.runtime.trace import CAUSE_DEFERRED
 
 DATA = Path(__file__).parent / "data" / "runtime"
 GRAPHS = Path(__file__).parent.parent / "graphs"

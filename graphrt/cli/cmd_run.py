@@ -191,8 +191,7 @@ def _live_states(crowd, m) -> np.ndarray:
     """State paths of machine m, "" where it is not live (its parent state is not current)."""
     paths = crowd.state(m.path)
     if m.ancestors:
-        live = crowd._st.machine_live(m.index, np.arange(crowd.count))
-        paths = np.where(live, paths, "")
+        paths = np.where(crowd.is_live(m.path), paths, "")
     return paths
 
 

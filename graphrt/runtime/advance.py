@@ -17,7 +17,7 @@ import numpy as np
 
 from . import players
 from .events import PASSIVE, PENDING, PLAYER
-from .schedule import BlendOp, BlendspaceOp, CombineOp, PlayerOp
+from .schedule import BlendspaceOp
 from .state import Env, RuntimeState, values
 
 

@@ -31,7 +31,7 @@ import numpy as np
 from ..pose import Pose
 from . import blend
 from .advance import blendspace_weights
-from .schedule import BlendOp, BlendspaceOp, CombineOp, MachineOp, PlayerOp, PoseOp
+from .schedule import MachineOp, PlayerOp, PoseOp
 from .state import NO_SOURCE, SNAPSHOT, Env, RuntimeState, values
 
 

@@ -20,7 +20,6 @@ import numpy as np
 from ..clip import Clip
 from ..diagnostics import Diagnostic, GraphError
 from ..document import models as m
-from ..pose import Pose
 from ..rig import Rig
 from .layout import MOVER_EXTRAS, PoseLayout
 from .compiler import Compiler, build_tables, compile_expression
@@ -201,7 +200,6 @@ def compile_graph(document: m.GraphDocument, rig: Rig, clips: Mapping[str, Clip]
     compiler = Compiler(document, layout, clip_index={n: i for i, n in enumerate(names)},
                         params=params.index, sample_clip=sample_const)
     program = compiler.run()
-    build_tables(program)
     ev = program.events
 
     clips_out = []
@@ -219,7 +217,7 @@ def compile_graph(document: m.GraphDocument, rig: Rig, clips: Mapping[str, Clip]
             velocity=float(spec.velocity or 0.0),
             sync_offset=float(spec.sync.offset) if spec.sync else 0.0, dtype=dtype,
             root_motion=RootMotion.build(c)))
-    build_tables(program)   # marker names may have added events
+    build_tables(program)   # after the clips' own marker names joined the event ids
 
     mover = None
     if document.mover is not None:

@@ -29,7 +29,7 @@ Frames: the arrays of a `Frame` belong to the caller (new arrays every update).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Callable, Sequence
+from typing import Callable
 
 import numpy as np
 
@@ -97,10 +97,8 @@ class InstanceSet:
         st.enter_off[:, rows] = 0.0
         self._launches[rows] = np.nan
         fresh = MoverState.initial(rows.shape[0], self._mover_cfg)
-        if not st.mover:
+        if not st.mover:     # first call: every row
             st.mover = {f: np.array(getattr(fresh, f)) for f in _MOVER_FIELDS}
-            if rows.shape[0] != self.count:   # pragma: no cover - init is always full
-                raise AssertionError
         else:
             for f in _MOVER_FIELDS:
                 st.mover[f][rows] = getattr(fresh, f)
@@ -204,6 +202,10 @@ class InstanceSet:
                     out = out.astype(object)
                     out[sel] = np.char.add(s.name + "/", inner)
         return out.astype(str)
+
+    def is_live(self, node: str) -> np.ndarray:
+        """(count,) bool: where the machine at `node` runs (its enclosing states are current)."""
+        return self._st.machine_live(self.graph.machine(node).index, np.arange(self.count))
 
     def state_index(self, node: str) -> np.ndarray:
         """Current state index (into `graph.machine(node).states`) per instance."""

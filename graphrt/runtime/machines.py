@@ -38,7 +38,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .advance import advance_scope, reset_players
-from .events import ACTION, DEFERRED, DONE, DROPPED, ENTER, EXIT, PASSIVE, PENDING, PLAYER
+from .events import ACTION, DONE, DROPPED, ENTER, EXIT, PASSIVE, PENDING
 from .schedule import Action, Machine, Scope
 from .state import MAX_TRANSITIONS, NO_SOURCE, SNAPSHOT, Env, RuntimeState, state_phase, values
 from .trace import CAUSE_CONDITION, CAUSE_DEFERRED, CAUSE_EVENT, CAUSE_PLAY
