@@ -296,8 +296,7 @@ def evaluate_machine(st: RuntimeState, mid: int, rows: np.ndarray) -> tuple[Pose
             snap = src == SNAPSHOT
             if snap.any():
                 r = rows[snap]
-                src_pose.floats[snap] = st.snap_f[mid][r]
-                src_pose.quats[snap] = st.snap_q[mid][r]
+                src_pose.floats[snap], src_pose.quats[snap] = st.snapshots[mid].get(r)
                 src_w[snap] = 1.0
             f = np.flatnonzero(fading)
             u = fade_weight(st, mid, rows[f])

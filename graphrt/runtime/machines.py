@@ -173,6 +173,7 @@ def end_of_update(st: RuntimeState) -> None:
             st.fade_el[mc.index, fading] += dt
             over = fading & (st.fade_el[mc.index] >= st.fade_dur[mc.index])
             src[over] = NO_SOURCE
+        st.snapshots[mc.index].release(src == SNAPSHOT)
     log = st.log
     if log.size:
         ok = (log.col("status") != DROPPED) & (log.col("event") >= 0) & (log.col("tree") <= 0)
@@ -349,9 +350,11 @@ def switch(st: RuntimeState, mid: int, I: np.ndarray, T: np.ndarray, target: int
         if interrupt.any():
             r = I[interrupt]
             valid = st.out_valid[mid, r]
-            st.snap_f[mid][r[valid]] = st.last_f[mid][r[valid]]
-            st.snap_q[mid][r[valid]] = st.last_q[mid][r[valid]]
-            st.snap_f[mid][np.ix_(r, g.layout.mover_columns)] = 0.0   # a frozen pose does not travel
+            rv = r[valid]
+            if rv.size:
+                floats = st.last_f[mid][rv]
+                floats[:, g.layout.mover_columns] = 0.0     # a frozen pose does not travel
+                st.snapshots[mid].store(rv, floats, st.last_q[mid][rv])
             # No pose shown yet for this machine on these instances: nothing to fade from.
             ni = np.flatnonzero(interrupt)
             new_src[ni[~valid]] = NO_SOURCE

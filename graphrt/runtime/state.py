@@ -55,16 +55,16 @@ class RuntimeState:
         self.count_tr = np.zeros((Mn, n), dtype=np.int16)
         self.out_valid = np.zeros((Mn, n), dtype=bool)
         M, Q = g.layout.num_floats, g.layout.num_quats
+        # Machines with fades keep the pose they showed last (the snapshot an interrupted
+        # fade starts from) and a pool of frozen snapshots for the instances fading from one.
         self.last_f: dict[int, np.ndarray] = {}
         self.last_q: dict[int, np.ndarray] = {}
-        self.snap_f: dict[int, np.ndarray] = {}
-        self.snap_q: dict[int, np.ndarray] = {}
+        self.snapshots: dict[int, SnapshotPool] = {}
         for mc in g.machines:
             if mc.has_fades:
-                for d, shape in ((self.last_f, (n, M)), (self.snap_f, (n, M))):
-                    d[mc.index] = np.zeros(shape, dtype=self.dtype)
-                for d, shape in ((self.last_q, (n, Q, 4)), (self.snap_q, (n, Q, 4))):
-                    d[mc.index] = np.zeros(shape, dtype=self.dtype)
+                self.last_f[mc.index] = np.zeros((n, M), dtype=self.dtype)
+                self.last_q[mc.index] = np.zeros((n, Q, 4), dtype=self.dtype)
+                self.snapshots[mc.index] = SnapshotPool(n, M, Q, self.dtype)
         # Root-motion players: their mover-channel change over the current update (n, 6).
         self.p_delta: dict[int, np.ndarray] = {
             p.index: np.zeros((n, 6)) for p in g.players if g.clips[p.clip].root_motion is not None
@@ -95,7 +95,7 @@ class RuntimeState:
     _ARRAYS = ("params", "p_time", "p_loops", "p_done", "p_at", "p_rate", "g_phase", "cur", "src",
                "fade_el", "fade_dur", "fade_curve", "tis", "enter_off", "count_tr", "out_valid",
                "event_counts")
-    _DICTS = ("last_f", "last_q", "snap_f", "snap_q", "mover", "p_delta")
+    _DICTS = ("last_f", "last_q", "mover", "p_delta")
     _SCALARS = ("k", "time", "base_time", "base_k", "base_dt")
 
     def snapshot(self) -> dict:
@@ -105,6 +105,7 @@ class RuntimeState:
         # Rows queued for the next update (host sends, mover events, play()).
         snap["log"] = {n: self.log.col(n).copy() for n in self.log.cols}
         snap["trace_size"] = self.trace.size
+        snap["snapshots"] = {k: pool.copy() for k, pool in self.snapshots.items()}
         return snap
 
     def restore(self, snap: Mapping) -> None:
@@ -128,6 +129,7 @@ class RuntimeState:
                 self.log.cols[n][:k] = v
             self.log.size = k
         self.trace.truncate(snap["trace_size"])
+        self.snapshots = {k: pool.copy() for k, pool in snap["snapshots"].items()}
 
     # -- reading -----------------------------------------------------------------------------
     def player_phase(self, pid: int, rows: np.ndarray, offset) -> np.ndarray:
@@ -157,6 +159,58 @@ class RuntimeState:
         for a, s in anc:
             ok &= self.cur[a] == s
         return np.flatnonzero(ok)
+
+
+class SnapshotPool:
+    """Frozen fade-source poses of one machine, stored only for the instances that fade
+    from one (a fade interrupted by another): rows are handed out on `store` and taken
+    back by `release` once an instance no longer fades from its snapshot."""
+
+    def __init__(self, n: int, num_floats: int, num_quats: int, dtype):
+        self.slot = np.full(n, -1, dtype=np.int64)          # instance -> pool row
+        self.owner = np.zeros(0, dtype=np.int64)            # pool row -> instance, -1 free
+        self.floats = np.zeros((0, num_floats), dtype=dtype)
+        self.quats = np.zeros((0, num_quats, 4), dtype=dtype)
+
+    def store(self, inst: np.ndarray, floats: np.ndarray, quats: np.ndarray) -> None:
+        """Freeze `floats`/`quats` as the snapshots of the (distinct) instances `inst`."""
+        slots = self.slot[inst]
+        need = slots < 0
+        if need.any():
+            free = np.flatnonzero(self.owner < 0)
+            k = int(need.sum())
+            if free.size < k:
+                cap = self.owner.shape[0]
+                grow = max(cap, k - free.size, 16)
+                self.owner = np.concatenate([self.owner, np.full(grow, -1, dtype=np.int64)])
+                self.floats = np.concatenate([self.floats, np.zeros((grow,) + self.floats.shape[1:], self.floats.dtype)])
+                self.quats = np.concatenate([self.quats, np.zeros((grow,) + self.quats.shape[1:], self.quats.dtype)])
+                free = np.flatnonzero(self.owner < 0)
+            take = free[:k]
+            slots[need] = take
+            self.owner[take] = inst[need]
+            self.slot[inst[need]] = take
+        self.floats[slots] = floats
+        self.quats[slots] = quats
+
+    def get(self, inst: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        s = self.slot[inst]
+        return self.floats[s], self.quats[s]
+
+    def release(self, keep: np.ndarray) -> None:
+        """Free the rows of instances where `keep` (n,) bool is False."""
+        used = np.flatnonzero(self.owner >= 0)
+        if used.size == 0:
+            return
+        gone = used[~keep[self.owner[used]]]
+        self.slot[self.owner[gone]] = -1
+        self.owner[gone] = -1
+
+    def copy(self) -> "SnapshotPool":
+        out = SnapshotPool.__new__(SnapshotPool)
+        out.slot, out.owner = self.slot.copy(), self.owner.copy()
+        out.floats, out.quats = self.floats.copy(), self.quats.copy()
+        return out
 
 
 class Env(Mapping):
