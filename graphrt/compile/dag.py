@@ -217,6 +217,40 @@ def action_inputs(action: m.ActionSpec | None, prefix: str, params: dict[str, m.
 
 # -- building ----------------------------------------------------------------------------------
 
+_BODY_SPECS: dict[tuple, tuple[str, m.NodeSpec]] = {}
+
+
+def _body_spec(state: m.StateSpec) -> tuple[str, m.NodeSpec]:
+    """What a state plays and the node model of its body, shared between equal states
+    (models are never modified; `model_construct` is costly at a thousand documents)."""
+    if state.clip is not None:
+        key: tuple = ("clip", state.clip, state.rate, type(state.rate), state.start, state.end, state.event,
+                      state.sync)
+    elif state.graph is not None:
+        key = ("graph", state.graph)
+    elif state.machine is not None:
+        key = ("machine", state.machine)
+    else:
+        key = ("rest",)
+    found = _BODY_SPECS.get(key)
+    if found is not None:
+        return found
+    if key[0] == "clip":
+        spec: m.NodeSpec = m.ClipNode.model_construct(
+            type="clip", clip=state.clip, rate=state.rate, paused=False, start=state.start,
+            end=state.end, event=state.event, sync=state.sync)
+    elif key[0] == "graph":
+        spec = m.GraphNode.model_construct(type="graph", graph=state.graph)
+    elif key[0] == "machine":
+        spec = m.StateMachineNode.model_construct(type="state_machine", machine=state.machine)
+    else:
+        spec = m.PoseNode.model_construct(type="pose", rest=True, clip=None, time=None, values=None)
+    if len(_BODY_SPECS) > 65536:
+        _BODY_SPECS.clear()
+    found = _BODY_SPECS[key] = (key[0], spec)
+    return found
+
+
 def graph_scope_id(name: str | None) -> str:
     return "" if name is None else f"graphs/{name}"
 
@@ -427,20 +461,7 @@ class _Builder:
         state_id = f"{sid}/states/{sname}"
         body_sid = f"{state_id}"
         body_id = f"{state_id}/body"
-        if state.clip is not None:
-            what = "clip"
-            body_spec: m.NodeSpec = m.ClipNode.model_construct(
-                type="clip", clip=state.clip, rate=state.rate, paused=False, start=state.start,
-                end=state.end, event=state.event, sync=state.sync)
-        elif state.graph is not None:
-            what = "graph"
-            body_spec = m.GraphNode.model_construct(type="graph", graph=state.graph)
-        elif state.machine is not None:
-            what = "machine"
-            body_spec = m.StateMachineNode.model_construct(type="state_machine", machine=state.machine)
-        else:
-            what = "rest"
-            body_spec = m.PoseNode.model_construct(type="pose", rest=True, clip=None, time=None, values=None)
+        what, body_spec = _body_spec(state)
         actions = (action_inputs(state.on_enter, "on_enter", self.params)
                    + action_inputs(state.on_exit, "on_exit", self.params))
         exprs = {p: v for p, v, _w, _s in actions}

@@ -761,14 +761,15 @@ class _Checker:
                 self.check_globs(rig, list(part.mask), ppath, "")
 
     def check_globs(self, rig: Rig, globs: list[str], path: tuple, prefix: str) -> None:
-        from ..masks import check_mask, unmatched_patterns
+        unmatched, empty = _glob_problems(rig, tuple(globs))
+        if not unmatched and not empty:
+            return
         names = list(rig.joint_names) + list(rig.float_names)
-        unmatched = set(unmatched_patterns(rig, globs))
         for k, glob in enumerate(globs):
             if glob in unmatched:
                 self.report("mask-empty", f"{prefix}'{glob}' matches no joint or channel of rig '{rig.name}'",
                             path + (k,), hint=_glob_hint(glob, names))
-        if not unmatched and check_mask(rig, globs):
+        if not unmatched and empty:
             self.report("mask-empty", f"{prefix}{globs} selects no channel of rig '{rig.name}'", path)
 
     def check_pose_values(self) -> None:
@@ -782,6 +783,21 @@ class _Checker:
                         self.report("unknown-channel", f"`values:` names '{ch}', which is not a float channel of rig "
                                     f"'{rig.name}'", a["path"] + ("values", ch), key=True,
                                     hint=_did_you_mean(ch, floats))
+
+
+def _glob_problems(rig: Rig, globs: tuple[str, ...]) -> tuple[frozenset[str], bool]:
+    """(globs that match nothing, whether the whole list selects nothing) on `rig`,
+    cached on the rig (rules: `graphrt.masks`)."""
+    cache = rig.__dict__.get("_validate_globs")
+    if cache is None:
+        cache = {}
+        object.__setattr__(rig, "_validate_globs", cache)   # a frozen dataclass: cache beside its fields
+    found = cache.get(globs)
+    if found is None:
+        from ..masks import check_mask, unmatched_patterns
+        unmatched = frozenset(unmatched_patterns(rig, list(globs)))
+        found = cache[globs] = (unmatched, bool(check_mask(rig, list(globs))))
+    return found
 
 
 def _glob_hint(glob: str, names: list[str]) -> str | None:

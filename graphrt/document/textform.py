@@ -192,7 +192,7 @@ def parse_text_machine(text: str, *, file: str | None = None, name: str = "machi
         diags.append(Diagnostic(code="textform-syntax", file=file, line=1, column=1,
                                 message="no states: expected lines like `stand { JUMP_PRESS crouch }`"))
     if diags:
-        raise GraphError(diags)
+        raise GraphError(sorted(diags, key=lambda d: (d.line, d.column)))
     return TextMachine(name=name, states=states, file=file)
 
 
