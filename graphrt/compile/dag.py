@@ -291,8 +291,16 @@ class _Builder:
     def edge(self, u: str, v: str, key: str, **attrs: Any) -> None:
         self._succ[u].setdefault(v, {})[key] = attrs
         self._pred[v].setdefault(u, {})[key] = attrs
-        if attrs["kind"] == DATA:
-            self.reads.setdefault(v, set()).add(u)
+
+    def data_edge(self, u: str, v: str, port: str, typ: str, path: tuple) -> None:
+        attrs = {"kind": DATA, "port": port, "type": typ, "path": path}
+        self._succ[u].setdefault(v, {})[port] = attrs
+        self._pred[v].setdefault(u, {})[port] = attrs
+        reads = self.reads.get(v)
+        if reads is None:
+            self.reads[v] = {u}
+        else:
+            reads.add(u)
 
     # values ---------------------------------------------------------------------------
     def add_values(self) -> None:
@@ -306,7 +314,7 @@ class _Builder:
         for name, typ in BUILTINS.items():
             nid = f"parameters/{name}"
             if name in self.params:
-                continue          # a parameter of that name shadows the built-in (validator warns)
+                continue          # a parameter of that name shadows the built-in
             self.node(nid, kind="builtin", scope=PARAMETERS_SCOPE, name=name, type=typ,
                             output=typ, spec=None, path=(), exprs={}, sends=frozenset())
             scope.nodes.append(nid)
@@ -322,9 +330,9 @@ class _Builder:
             return
         for name in sorted(names):
             nid = f"parameters/{name}"
-            if self.g.has_node(nid):
-                self.edge(nid, consumer, port, kind=DATA, port=port,
-                                type=self.attrs[nid]["output"], path=path)
+            found = self.attrs.get(nid)
+            if found is not None:
+                self.data_edge(nid, consumer, port, found["output"], path)
             elif local_nodes is not None and name in local_nodes:
                 self.unresolved.append(Unresolved("value-port-node", name, path, scope,
                                                   node=consumer, port=port))
@@ -355,8 +363,7 @@ class _Builder:
     def link_pose(self, scope: Scope, consumer: str, port: str, ref: str, path: tuple,
                   nodes: dict[str, m.NodeSpec]) -> None:
         if ref in nodes:
-            self.edge(_node_id(scope.id, ref), consumer, port, kind=DATA, port=port,
-                            type=POSE, path=path)
+            self.data_edge(_node_id(scope.id, ref), consumer, port, POSE, path)
         elif ref in self.params or ref in BUILTINS or self.is_value_expression(ref):
             # a parameter, or an expression (`0.5`, `speed * 2`) where a node belongs
             self.unresolved.append(Unresolved("pose-port-value", ref, path, scope.id,
