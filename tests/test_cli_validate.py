@@ -136,3 +136,11 @@ def test_the_installed_command_in_a_subprocess():
     proc = subprocess.run([sys.executable, "-m", "graphrt.cli.main", "validate", "missing.yaml"],
                           capture_output=True, text=True, env=env, timeout=120)
     assert proc.returncode == 2 and "no such file or folder" in proc.stderr
+
+
+def test_worker_processes_give_the_same_report(capsys):
+    args = [str(CORPUS), "--root", str(ASSETS), "--format", "json"]
+    serial = run_cli(capsys, *args, "--jobs", "1")
+    parallel = run_cli(capsys, *args, "--jobs", "2")
+    assert serial[0] == parallel[0] == 1
+    assert json.loads(serial[1]) == json.loads(parallel[1])

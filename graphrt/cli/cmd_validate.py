@@ -162,13 +162,16 @@ def validate_all(files: list[Path], roots: list[str], strict: bool, jobs: int = 
             return [validate_one(f, roots, strict) for f in files]
         import concurrent.futures
         import functools
-        chunk = max(1, len(files) // (workers * 4))
+        # The first file here: its imports and loaded assets are inherited by forked workers.
+        first = validate_one(files[0], roots, strict)
+        rest = files[1:]
+        chunk = max(1, len(rest) // (workers * 4))
         try:
             with concurrent.futures.ProcessPoolExecutor(max_workers=workers, initializer=_worker_init) as pool:
-                return list(pool.map(functools.partial(validate_one, roots=roots, strict=strict), files,
-                                     chunksize=chunk))
+                return [first] + list(pool.map(functools.partial(validate_one, roots=roots, strict=strict), rest,
+                                               chunksize=chunk))
         except (OSError, concurrent.futures.process.BrokenProcessPool):
-            return [validate_one(f, roots, strict) for f in files]    # no processes here: do it inline
+            return [first] + [validate_one(f, roots, strict) for f in rest]    # no processes: inline
     finally:
         if enabled:
             gc.enable()
