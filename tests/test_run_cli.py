@@ -103,3 +103,17 @@ def test_float32_run(tmp_path):
     out = tmp_path / "r.npz"
     assert main(["run", CHAIN, "--dtype", "float32", "--duration", "0.2", "--out", str(out)]) == 0
     assert np.load(out)["floats"].dtype == np.float32
+
+
+def test_character_run_with_nested_final_events_writes_every_event(tmp_path, capsys):
+    """The README's quick-start run: a jump through the nested air machine (whose END
+    rows come from a final state) and a global HIT, written to .npz and .json."""
+    graph = str(GRAPHS / "character.yaml")
+    out = tmp_path / "sub" / "character.json"   # a missing folder is created
+    assert main(["run", graph, "--duration", "5", "--event", "1:JUMP_PRESS", "--event", "2.6:HIT",
+                 "--out", str(out)]) == 0
+    data = json.loads(out.read_text())
+    text = json.dumps(data)
+    for state in ("air/takeoff", "air/float", "air/land", "hit"):
+        assert state in text
+    assert "air/takeoff" in capsys.readouterr().out

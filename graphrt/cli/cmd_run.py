@@ -204,6 +204,7 @@ def _state_array(rec: _Recording, path: str) -> np.ndarray:
 
 def _write(path: str, rec: _Recording, graph, args) -> None:
     suffix = Path(path).suffix.lower()
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
     names_f = np.array(graph.float_names, dtype=str)
     names_q = np.array(graph.quat_names, dtype=str)
     if suffix == ".npz":

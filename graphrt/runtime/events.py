@@ -18,8 +18,9 @@ from typing import Callable, Sequence
 import numpy as np
 
 # Row kinds.
-EXTERNAL, PLAYER, ACTION, MOVER, ENTER, EXIT, DEFERRED = range(7)
-KIND_NAMES = ("external", "clip", "action", "mover", "enter", "exit", "deferred")
+EXTERNAL, PLAYER, ACTION, MOVER, ENTER, EXIT, DEFERRED, FINAL = range(8)
+# FINAL: the END a state sends when its nested machine reached a `final` state.
+KIND_NAMES = ("external", "clip", "action", "mover", "enter", "exit", "deferred", "final")
 
 # Row status while the machines process the log.
 PENDING, DONE, PASSIVE, DROPPED = range(4)

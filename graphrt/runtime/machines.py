@@ -38,12 +38,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from .advance import advance_scope, reset_players
-from .events import ACTION, DONE, DROPPED, ENTER, EXIT, PASSIVE, PENDING
+from .events import ACTION, DONE, DROPPED, ENTER, EXIT, FINAL, PASSIVE, PENDING
 from .schedule import Action, Machine, Scope
 from .state import MAX_TRANSITIONS, NO_SOURCE, SNAPSHOT, Env, RuntimeState, state_phase, values
 from .trace import CAUSE_CONDITION, CAUSE_DEFERRED, CAUSE_EVENT, CAUSE_PLAY
 
-FINAL = 7   # log row kind: END sent by a state whose nested machine reached a final state
 _CURVES = {"linear": 0, "smoothstep": 1}
 _MAX_ROUNDS = 10_000
 
