@@ -1,6 +1,6 @@
 """Benchmark: `graphrt validate` on 1,000 copies of a 200-node graph (target: under 10 s).
 
-    .venv/bin/python benchmarks/validate_many.py [--copies 1000] [--keep DIR]
+    .venv/bin/python benchmarks/validate_many.py [--copies 1000] [--keep DIR] [--jobs N]
 
 Writes a tiny rig and clips (the test fixtures of tests/data/valid/assets) and N copies
 of one generated document into a temporary folder, then times the CLI in-process
@@ -119,6 +119,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--copies", type=int, default=1000)
     parser.add_argument("--keep", metavar="DIR", help="write the documents here and keep them")
+    parser.add_argument("--jobs", type=int, default=0, help="passed to graphrt validate (0: one worker per CPU)")
     args = parser.parse_args(argv)
     from graphrt.cli.main import main as graphrt_main
 
@@ -135,7 +136,7 @@ def main(argv: list[str] | None = None) -> int:
         out = io.StringIO()
         start = time.perf_counter()
         with contextlib.redirect_stdout(out):
-            code = graphrt_main(["validate", str(folder)])
+            code = graphrt_main(["validate", str(folder), "--jobs", str(args.jobs)])
         elapsed = time.perf_counter() - start
         summary = out.getvalue().strip().splitlines()[-1]
         print(f"document: {count} nodes and states, {len(text.encode()):,} bytes")
