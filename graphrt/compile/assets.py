@@ -20,7 +20,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable, Sequence
 
-from ..diagnostics import Diagnostic, FormatError
+from ..diagnostics import FormatError
 
 
 @dataclass(frozen=True)
@@ -152,20 +152,3 @@ def freeze(options: dict) -> tuple:
             return tuple(f(x) for x in v)
         return v
     return f(options)
-
-
-def first_diagnostic_text(exc: FormatError) -> str:
-    """The loader's own diagnostic, formatted for quoting in an `asset-unreadable` message."""
-    parts = []
-    for d in exc.errors[:3]:
-        where = ""
-        if d.line:
-            where = f"line {d.line}:{d.column or 1}: "
-        elif d.offset is not None:
-            where = f"byte {d.offset}: "
-        parts.append(f"{where}{d.code}: {d.message}")
-    return "; ".join(parts) or str(exc)
-
-
-def diagnostics_of(exc: FormatError) -> list[Diagnostic]:
-    return list(exc.errors)
