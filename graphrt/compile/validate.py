@@ -435,6 +435,12 @@ class _Checker:
                                 a["path"] + ("samples", i, "at"))
                 else:
                     seen[at] = i
+            if len(seen) == len(spec.samples) and len(seen) > 1:
+                # Arity and duplicates are fine: ask the runtime's builder whether the
+                # samples make a blendspace (collinear 2D samples, 3D grids with holes).
+                from graphrt.runtime.blendspace import Blendspace
+                for d in Blendspace.check([list(at) for at in seen]):
+                    self.report(d.code, d.message, a["path"] + ("samples",), key=True)
 
     # -- machines ----------------------------------------------------------------------------------
     def known_events(self) -> set[str]:
