@@ -50,6 +50,8 @@ import binascii
 import json
 import re
 import struct
+import threading
+from collections import OrderedDict
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Sequence
@@ -141,6 +143,9 @@ class GltfFile:
                 raise self.error("gltf-json", f"missing required field {key!r}", path)
             return default
         value = obj[key]
+        t = type(value)
+        if t is kind or (kind is float and t is int):     # the common, exact cases first
+            return value
         kinds = kind if isinstance(kind, tuple) else (kind,)
         ok = any((isinstance(value, int) and not isinstance(value, bool)) if k is int else
                  (isinstance(value, (int, float)) and not isinstance(value, bool)) if k is float else
@@ -912,11 +917,48 @@ def _check_options(doc_path: str | Path, opts: dict) -> None:
                         f"glTF takes {', '.join(_OPTIONS)}")
 
 
+# A graph often takes many clips from one glTF file (one animation each): the file is
+# parsed, and its joint layout found, once per file version rather than once per clip.
+# Entries are keyed by (path, mtime, size), so an edited file is read again; a parsed
+# document is only read afterwards (its lazily filled buffer/parent caches are idempotent).
+_OPEN_CAPACITY = 4
+_open_cache: "OrderedDict[tuple, tuple[GltfFile, list]]" = OrderedDict()
+_open_lock = threading.Lock()
+
+
+def _open(path: str | Path) -> tuple[GltfFile, list]:
+    """The parsed file and a one-element holder of its cached `_Layout` (or a fresh
+    parse when the file cannot be stat'ed: the reader then reports the problem)."""
+    try:
+        st = Path(path).stat()
+        key = (str(Path(path).resolve()), st.st_mtime_ns, st.st_size)
+    except OSError:
+        return GltfFile(path), [None]
+    with _open_lock:
+        hit = _open_cache.get(key)
+        if hit is not None:
+            _open_cache.move_to_end(key)
+            return hit
+    entry = (GltfFile(path), [None])
+    with _open_lock:
+        _open_cache[key] = entry
+        while len(_open_cache) > _OPEN_CAPACITY:
+            _open_cache.popitem(last=False)
+    return entry
+
+
+def _open_with_layout(path: str | Path) -> tuple[GltfFile, _Layout]:
+    doc, holder = _open(path)
+    if holder[0] is None:
+        holder[0] = _layout(doc)
+    return doc, holder[0]
+
+
 def load_rig(path: str | Path, scale: float = 1.0, **opts) -> Rig:
     """The rig of a glTF file (see the module docstring). Raises FormatError."""
     _check_options(path, opts)
-    doc = GltfFile(path)
-    return _build_rig(doc, _layout(doc), float(scale))
+    doc, layout = _open_with_layout(path)
+    return _build_rig(doc, layout, float(scale))
 
 
 def load_clip(path: str | Path, rig: Rig | None = None, animation: str | int | None = None,
@@ -926,8 +968,7 @@ def load_clip(path: str | Path, rig: Rig | None = None, animation: str | int | N
     animated channels); with `rig` it is bound to the rig's layout (`Clip.bind`).
     Raises FormatError, listing the names when one is wrong."""
     _check_options(path, opts)
-    doc = GltfFile(path)
-    layout = _layout(doc)
+    doc, layout = _open_with_layout(path)
     a = doc.animation_index(animation)
     own = _build_rig(doc, layout, float(scale)) if rig is None else rig
     clip = _build_clip(doc, layout, own, a, float(scale))
