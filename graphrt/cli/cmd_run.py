@@ -260,11 +260,21 @@ def _summary(rec: _Recording, graph, crowd, args) -> str:
         col = [row[0] for row in rec.states[m.path]]
         if not col:
             continue
+        # A change seen in frame i happened inside that update: show the transition's own
+        # time from the trace (the last one of instance 0 in the update, whose external events
+        # apply at its start).
+        first = crowd.trace().for_instance(0)
         timeline = []
         prev = None
         for i, s in enumerate(col):
             if s != prev:
-                timeline.append(f"{s} (from {rec.time[i]:.3f})" if i else f"{s}")
+                if i:
+                    lo = rec.time[i - 1]
+                    inside = first.time[(first.time >= lo - 1e-9) & (first.time <= rec.time[i] + 1e-9)]
+                    at = float(inside.max()) if inside.size else float(rec.time[i])
+                    timeline.append(f"{s} (at {at:.3f})")
+                else:
+                    timeline.append(f"{s}")
                 prev = s
         shown = timeline[:12] + (["…"] if len(timeline) > 12 else [])
         lines.append(f"{m.path}, instance 0: " + " → ".join(shown))
