@@ -111,10 +111,13 @@ class Clip:
 
         ``wrap = "cycle"`` first maps times outside [start, end] into it (t = end is the
         last frame); ``"extrapolate"`` leaves them to each channel's extrapolation.
-        Channels without a track take the rest values. Computed in float64, returned in
-        `dtype`. The packs behind this are built on the first call and cached.
+        Channels without a track take the rest values. Times, key search and Hermite
+        curves are float64; sampled (LINEAR/STEP/CUBICSPLINE) tracks compute in `dtype`
+        from key tables stored in `dtype`, so float32 poses cost float32 arithmetic.
+        The packs behind this are built on the first call per dtype and cached.
         """
-        plan = self._plan()
+        dtype = np.dtype(dtype)
+        plan = self._plan(dtype)
         t = np.asarray(times, dtype=np.float64).reshape(-1)
         if self.wrap == "cycle":
             t = self.wrap_times(t)
@@ -122,6 +125,7 @@ class Clip:
         quats = plan.sample_quats(t)
         if floats.dtype != dtype:
             floats = floats.astype(dtype)
+        if quats.dtype != dtype:
             quats = quats.astype(dtype)
         return Pose(floats, quats)
 
@@ -139,11 +143,14 @@ class Clip:
             return np.full_like(t, self.start)
         return np.where(outside, self.start + np.mod(t - self.start, duration), t)
 
-    def _plan(self) -> "_SamplingPlan":
-        plan = self.__dict__.get("_sampling_plan")
+    def _plan(self, dtype=np.float64) -> "_SamplingPlan":
+        dtype = np.dtype(dtype)
+        key = "_sampling_plan" if dtype == np.float64 else f"_sampling_plan_{dtype.name}"
+        plan = self.__dict__.get(key)
         if plan is None:
-            plan = _SamplingPlan.build(self)
-            object.__setattr__(self, "_sampling_plan", plan)
+            base = None if key == "_sampling_plan" else self.__dict__.get("_sampling_plan")
+            plan = _SamplingPlan.build(self, dtype, hermite=None if base is None else base.hermite)
+            object.__setattr__(self, key, plan)
         return plan
 
     # -- layout ------------------------------------------------------------------------
@@ -218,9 +225,9 @@ class Clip:
             if kept:
                 markers[name] = kept
         clip = dataclasses.replace(self, start=a, end=b, wrap="cycle", markers=markers)
-        plan = self.__dict__.get("_sampling_plan")
-        if plan is not None:
-            object.__setattr__(clip, "_sampling_plan", plan)
+        for key, plan in self.__dict__.items():
+            if key.startswith("_sampling_plan"):
+                object.__setattr__(clip, key, plan)
         return clip
 
 
@@ -238,9 +245,14 @@ class _SamplingPlan:
     quat_pack: object | None                # graphrt.sampling.QuatPack
     quat_cols: np.ndarray
     hermite_is_all: bool                    # the Hermite pack yields every column, in order
+    dtype: np.dtype = np.dtype(np.float64)  # of the sampled packs' tables and the outputs
+    quats_whole: bool = False               # the quaternion pack yields every slot, in order
 
     @classmethod
-    def build(cls, clip: Clip) -> "_SamplingPlan":
+    def build(cls, clip: Clip, dtype=np.float64, hermite: object | None = None) -> "_SamplingPlan":
+        """The packs of `clip`; sampled ones store their tables in `dtype` (Hermite
+        packs are float64 and may be shared between plans: `hermite`)."""
+        dtype = np.dtype(dtype)
         f_index = {n: i for i, n in enumerate(clip.float_names)}
         q_index = {n: i for i, n in enumerate(clip.quat_names)}
         unknown = clip._unknown_channels(set(f_index), set(q_index))
@@ -255,29 +267,34 @@ class _SamplingPlan:
             rest_q = np.asarray(clip.rest_quats, np.float64).reshape(n, 4)
         herm = [t for t in clip.float_tracks if Interpolation(t.interpolation) is Interpolation.HERMITE]
         other = [t for t in clip.float_tracks if Interpolation(t.interpolation) is not Interpolation.HERMITE]
-        hermite = sampled = quat_pack = None
-        if herm:
+        sampled = quat_pack = None
+        if herm and hermite is None:
             from .hermite import HermitePack
             hermite = HermitePack.build(herm)
+        elif not herm:
+            hermite = None
         if other:
             from .sampling import FloatPack
-            sampled = FloatPack.build(other)
+            sampled = FloatPack.build(other, dtype=dtype)
         if clip.quat_tracks:
             from .sampling import QuatPack
-            quat_pack = QuatPack.build(clip.quat_tracks)
+            quat_pack = QuatPack.build(clip.quat_tracks, dtype=dtype)
         h_cols = np.array([f_index[t.name] for t in herm], dtype=np.intp)
+        q_cols = np.array([q_index[t.name] for t in clip.quat_tracks], dtype=np.intp)
         return cls(
             num_floats=m, rest_floats=rest_f, rest_quats=rest_q,
             hermite=hermite, hermite_cols=h_cols,
             sampled=sampled, sampled_cols=np.array([f_index[t.name] for t in other], dtype=np.intp),
-            quat_pack=quat_pack, quat_cols=np.array([q_index[t.name] for t in clip.quat_tracks], dtype=np.intp),
+            quat_pack=quat_pack, quat_cols=q_cols,
             hermite_is_all=(h_cols.shape[0] == m and bool(np.all(h_cols == np.arange(m)))),
+            dtype=dtype, quats_whole=(quat_pack is not None and q_cols.shape[0] == n
+                                      and bool(np.all(q_cols == np.arange(n)))),
         )
 
     def sample_floats(self, t: np.ndarray) -> np.ndarray:
         if self.hermite_is_all:
             return self.hermite.sample(t)
-        out = np.empty((t.shape[0], self.num_floats))
+        out = np.empty((t.shape[0], self.num_floats), dtype=self.dtype)
         out[:] = self.rest_floats
         if self.hermite is not None:
             out[:, self.hermite_cols] = self.hermite.sample(t)
@@ -286,7 +303,9 @@ class _SamplingPlan:
         return out
 
     def sample_quats(self, t: np.ndarray) -> np.ndarray:
-        out = np.empty((t.shape[0],) + self.rest_quats.shape)
+        if self.quats_whole:       # every slot tracked, in order: the pack writes the result
+            return self.quat_pack.sample(t)
+        out = np.empty((t.shape[0],) + self.rest_quats.shape, dtype=self.dtype)
         out[:] = self.rest_quats
         if self.quat_pack is not None:
             out[:, self.quat_cols] = self.quat_pack.sample(t)

@@ -287,8 +287,8 @@ class _QuatGroup:
 
     - constant / STEP: `keys` (K, g, 4), unit;
     - LINEAR: `tables` = (q_k, ±q_{k+1}), each (K-1, g, 4) (the end key in the start
-      key's hemisphere: the short way), `angles` (K-1, g) the 4D angle between them and
-      `inv_sin` (K-1, g) = 1/sin(angle);
+      key's hemisphere: the short way), `angles` (K-1, g) the 4D angle θ between them,
+      `inv_sin` (K-1, g) = 1/sin θ and `cot` (K-1, g) = cos θ / sin θ;
     - CUBICSPLINE: `tables` = (v_k, Δt·b_k, v_{k+1}, Δt·a_{k+1}); results are normalised.
 
     Coefficients are separate contiguous arrays: numpy is several times slower on the
@@ -303,6 +303,7 @@ class _QuatGroup:
     tables: tuple[np.ndarray, ...]
     angles: np.ndarray | None
     inv_sin: np.ndarray | None
+    cot: np.ndarray | None = None
 
     @property
     def width(self) -> int:
@@ -329,19 +330,30 @@ class _QuatGroup:
             norm = np.sqrt(np.einsum("tgc,tgc->tg", block, block, out=ws.get("norm", (n, g), block.dtype)))
             block /= norm[..., None]
             return
-        # slerp: (sin((1−u)θ)·q0 + sin(uθ)·q1) / sin θ
-        w0 = np.take(self.angles, i, axis=0, mode="clip", out=ws.get("w0", (n, g), block.dtype))
-        w1 = np.multiply(w0, u, out=ws.get("w1", (n, g), block.dtype))
-        w0 -= w1                                  # (1 − u)·θ
-        np.sin(w0, out=w0)
-        np.sin(w1, out=w1)
-        inv = np.take(self.inv_sin, i, axis=0, mode="clip", out=ws.get("inv", (n, g), block.dtype))
-        w0 *= inv
-        w1 *= inv
+        # slerp: w0·q0 + w1·q1 with w1 = sin(uθ)/sin θ and
+        # w0 = sin((1−u)θ)/sin θ = cos(uθ) − cot θ · sin(uθ). sin and cos of uθ come from
+        # one tan(uθ/2) (v): sin = 2v/(1+v²), cos = 2/(1+v²) − 1 — float64 np.sin costs
+        # about eight times np.tan here, and θ ≤ π/2 (short way) keeps uθ/2 ≤ π/4.
+        dtype = block.dtype
+        v = np.take(self.angles, i, axis=0, mode="clip", out=ws.get("w0", (n, g), dtype))
+        v *= 0.5 * u
+        np.tan(v, out=v)
+        k2 = np.multiply(v, v, out=ws.get("k2", (n, g), dtype))
+        k2 += 1.0
+        np.divide(2.0, k2, out=k2)                # 2/(1+v²)
+        sin_u = np.multiply(v, k2, out=ws.get("sin", (n, g), dtype))
+        cos_u = np.subtract(k2, 1.0, out=k2)
+        w1 = np.take(self.inv_sin, i, axis=0, mode="clip", out=ws.get("w1", (n, g), dtype))
+        w1 *= sin_u
+        w0 = np.take(self.cot, i, axis=0, mode="clip", out=v)
+        w0 *= sin_u
+        np.subtract(cos_u, w0, out=w0)
         np.take(self.tables[0], i, axis=0, mode="clip", out=block)
-        block *= w0[..., None]
-        end = np.take(self.tables[1], i, axis=0, mode="clip", out=ws.get("end", block.shape, block.dtype))
-        end *= w1[..., None]
+        end = np.take(self.tables[1], i, axis=0, mode="clip", out=ws.get("end", block.shape, dtype))
+        # Per component: a (n, g, 1) factor broadcast over (n, g, 4) is slower in numpy.
+        for c in range(4):
+            block[..., c] *= w0
+            end[..., c] *= w1
         block += end
 
 
@@ -366,7 +378,7 @@ class QuatPack:
             k = times.shape[0]
             raw = np.stack([np.asarray(tracks[c].values, dtype=np.float64).reshape(k, 4) for c in columns], axis=1)
             tables: tuple[np.ndarray, ...] = ()
-            angles = inv_sin = None
+            angles = inv_sin = cot = None
             if interp is Interpolation.CUBICSPLINE:
                 # Tangents belong to the stored (unnormalised) values: keep both as given.
                 keys = raw if k > 1 else _normalize(raw)
@@ -385,10 +397,11 @@ class QuatPack:
                     theta = 2.0 * np.arctan2(np.linalg.norm(q0 - q1, axis=-1), np.linalg.norm(q0 + q1, axis=-1))
                     theta = np.maximum(theta, _MIN_ANGLE)
                     tables, angles, inv_sin = (q0, q1), theta, 1.0 / np.sin(theta)
+                    cot = np.cos(theta) * inv_sin
             cols, whole = _columns(columns, len(tracks))
             cast = (lambda x: None if x is None else np.ascontiguousarray(x, dtype=dtype))
             groups.append(_QuatGroup(interp, Segments.build(times), cols, whole, cast(keys),
-                                     tuple(cast(x) for x in tables), cast(angles), cast(inv_sin)))
+                                     tuple(cast(x) for x in tables), cast(angles), cast(inv_sin), cast(cot)))
         return cls(tuple(t.name for t in tracks), tuple(groups), dtype, _Workspace())
 
     def sample(self, times: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:

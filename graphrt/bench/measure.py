@@ -46,6 +46,7 @@ class Row:
     min_us_per_char_frame: float
     runs_us_per_char_frame: list[float]
     host_us_per_frame: float = 0.0
+    cpu_us_per_char_frame: float = 0.0  # median over runs of process CPU time (steadier on a busy machine)
     states: dict[str, float] = field(default_factory=dict)   # share of instances per state
     shares: dict[str, float] | None = None                    # phase shares (graphrt rows)
     naive_ratio: float | None = None   # naive µs / graphrt µs at this count, same run
@@ -162,30 +163,34 @@ def time_crowd(graph, count: int, frames: int = 60, repeats: int = 5, warmup: in
         host.apply(k)
         crowd.update(DT)
         k += 1
-    runs, host_time = [], 0.0
-    clock = time.perf_counter
+    runs, cpu_runs, host_time = [], [], 0.0
+    clock, cpu = time.perf_counter, time.process_time
     gc_was = gc.isenabled()
     gc.disable()
     try:
         for _ in range(repeats):
-            spent = 0.0
+            spent = spent_cpu = 0.0
             for _ in range(frames):
                 h0 = clock()
                 host.apply(k)
+                c0 = cpu()
                 t0 = clock()
                 crowd.update(DT)
                 t1 = clock()
+                spent_cpu += cpu() - c0
                 spent += t1 - t0
                 host_time += t0 - h0
                 k += 1
             runs.append(spent / frames)
+            cpu_runs.append(spent_cpu / frames)
     finally:
         if gc_was:
             gc.enable()
     med = statistics.median(runs)
     return Row("graphrt", count, str(graph.dtype), med / count * 1e6, med * 1e3, 0.0, frames, repeats,
                min(runs) / count * 1e6, [r / count * 1e6 for r in runs],
-               host_us_per_frame=host_time / (frames * repeats) * 1e6, states=_state_mix(crowd))
+               host_us_per_frame=host_time / (frames * repeats) * 1e6,
+               cpu_us_per_char_frame=statistics.median(cpu_runs) / count * 1e6, states=_state_mix(crowd))
 
 
 def time_naive(graph, count: int, frames: int = 10, warmup: int = 10, seed: int = 1) -> Row:
@@ -199,17 +204,19 @@ def time_naive(graph, count: int, frames: int = 10, warmup: int = 10, seed: int 
         for c in crowds:
             c.update(DT)
         k += 1
-    clock = time.perf_counter
-    per_frame = []
+    clock, cpu = time.perf_counter, time.process_time
+    per_frame, per_frame_cpu = [], []
     gc_was = gc.isenabled()
     gc.disable()
     try:
         for _ in range(frames):
             host.apply(k)
+            c0 = cpu()
             t0 = clock()
             for c in crowds:
                 c.update(DT)
             per_frame.append(clock() - t0)
+            per_frame_cpu.append(cpu() - c0)
             k += 1
     finally:
         if gc_was:
@@ -220,7 +227,8 @@ def time_naive(graph, count: int, frames: int = 10, warmup: int = 10, seed: int 
         s = str(c.state(MACHINE)[0])
         mix[s] = mix.get(s, 0.0) + 1.0 / count
     return Row("naive", count, str(graph.dtype), med / count * 1e6, med * 1e3, 0.0, frames, 1,
-               min(per_frame) / count * 1e6, [p / count * 1e6 for p in per_frame], states=mix)
+               min(per_frame) / count * 1e6, [p / count * 1e6 for p in per_frame],
+               cpu_us_per_char_frame=statistics.median(per_frame_cpu) / count * 1e6, states=mix)
 
 
 def phase_shares(graph, count: int, frames: int = 20, warmup: int = 60, seed: int = 1) -> dict[str, float]:

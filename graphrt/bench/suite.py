@@ -111,7 +111,7 @@ def per_instance_naive(graph) -> float:
 
 def format_table(result: dict) -> str:
     """The rows as an aligned text table, with the load time and the machine."""
-    head = ["mode", "N", "dtype", "µs/char-frame", "ms/frame", "bytes/inst", "×naive",
+    head = ["mode", "N", "dtype", "µs/char-frame", "cpu µs", "ms/frame", "bytes/inst", "×naive",
             "sample", "blend", "machines", "players", "mover", "graph"]
     lines = []
     for r in result["rows"]:
@@ -119,6 +119,7 @@ def format_table(result: dict) -> str:
         ratio = r.get("naive_ratio")
         lines.append([
             r["mode"], f"{r['count']:,}", r["dtype"], f"{r['us_per_char_frame']:.2f}",
+            f"{r.get('cpu_us_per_char_frame', 0.0):.2f}",
             f"{r['ms_per_frame']:.3f}", f"{r['bytes_per_instance']:.0f}",
             "" if ratio is None else f"{ratio:.1f}",
             *(f"{100 * shares[k]:.0f}%" if k in shares else "" for k in
