@@ -13,6 +13,8 @@ machines), see `graphrt.runtime.machines.enter_state`.
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from . import players
@@ -21,22 +23,105 @@ from .schedule import BlendspaceOp
 from .state import Env, RuntimeState, values
 
 
+# -- the per-scope plan (built once per compiled graph) ----------------------------------------
+
+@dataclass(frozen=True, eq=False)
+class LoopBlock:
+    """The plain looping players of one scope — constant rate, never paused, no markers,
+    no root motion — advanced together as one (k, n) array operation instead of k
+    calls of `players.advance` (the same formula, element for element, so the results
+    are identical). `players` indexes the first axis of the player arrays: a slice when
+    the player ids are consecutive (views, no gather)."""
+
+    players: slice | np.ndarray
+    rates: np.ndarray          # (k, 1) clip seconds per second
+    durations: np.ndarray      # (k, 1)
+    inverse: np.ndarray        # (k, 1) 1 / duration, as players.advance computes it
+
+
+@dataclass(frozen=True, eq=False)
+class AdvancePlan:
+    """What `advance_scope` does for one scope: the loop block, the other unsynced
+    players one by one, the sync groups and the machines."""
+
+    block: LoopBlock | None
+    singles: tuple[int, ...]
+    syncs: tuple[int, ...]
+    machines: tuple[int, ...]
+
+
+def _plain_loop(p, clip) -> bool:
+    return (p.end == "loop" and p.sync < 0 and p.rate.is_const and p.paused.is_const and not p.paused.const
+            and clip.duration > 0 and clip.marker_times.size == 0
+            and (clip.root_motion is None or not clip.root_motion.has_motion))
+
+
+def build_advance_plans(scopes, players_, clips, syncs) -> tuple[AdvancePlan, ...]:
+    """One `AdvancePlan` per scope (players_ and clips: the graph's `Player`s and
+    `BoundClip`s)."""
+    plans = []
+    for scope in scopes:
+        synced = {pid for gid in scope.syncs for pid in syncs[gid].players}
+        free = [pid for pid in scope.players if pid not in synced]
+        loop = [pid for pid in free if _plain_loop(players_[pid], clips[players_[pid].clip])]
+        block = None
+        if loop:
+            consecutive = loop == list(range(loop[0], loop[0] + len(loop)))
+            index = slice(loop[0], loop[-1] + 1) if consecutive else np.array(loop, dtype=np.intp)
+            d = [float(clips[players_[pid].clip].duration) for pid in loop]
+            block = LoopBlock(index, np.array([[float(players_[pid].rate.const)] for pid in loop]),
+                              np.array(d).reshape(-1, 1), np.array([1.0 / x for x in d]).reshape(-1, 1))
+        singles = tuple(pid for pid in free if pid not in loop)
+        plans.append(AdvancePlan(block, singles, tuple(scope.syncs), tuple(scope.machines)))
+    return tuple(plans)
+
+
+# -- advancing ---------------------------------------------------------------------------------
+
 def advance_scope(st: RuntimeState, scope_id: int, rows: np.ndarray, start: np.ndarray,
                   passive: np.ndarray) -> None:
     if rows.shape[0] == 0:
         return
-    scope = st.graph.scopes[scope_id]
-    env = Env(st, rows, scope.machine, offset=start)
-    synced = set()
-    for gid in scope.syncs:
+    g = st.graph
+    plan = g.advance_plans[scope_id]
+    env = Env(st, rows, g.scopes[scope_id].machine, offset=start) if plan.singles or plan.syncs else None
+    for gid in plan.syncs:
         _advance_sync(st, gid, rows, start, passive, env)
-        synced.update(st.graph.syncs[gid].players)
-    for pid in scope.players:
-        if pid in synced:
-            continue
-        _advance_player(st, pid, rows, start, passive, _player_rate(st.graph.players[pid], env, rows.shape[0]))
-    for mid in scope.machines:
+    if plan.block is not None:
+        _advance_block(st, plan.block, rows, start)
+    if plan.singles:
+        for pid in plan.singles:
+            _advance_player(st, pid, rows, start, passive, _player_rate(g.players[pid], env, rows.shape[0]))
+    for mid in plan.machines:
         advance_machine(st, mid, rows, start, passive)
+
+
+def _advance_block(st: RuntimeState, block: LoopBlock, rows: np.ndarray, start: np.ndarray) -> None:
+    """`players.advance` (end mode loop) for every player of the block at once."""
+    P = block.players
+    every = rows is st.all_idx
+    key = P if every else (P, rows)
+    if st.p_done[key].any():      # never for looping players; kept exact all the same
+        for pid in np.arange(st.p_time.shape[0])[P]:
+            p = st.graph.players[int(pid)]
+            _advance_player(st, int(pid), rows, start, np.zeros(rows.shape[0], dtype=bool),
+                            np.full(rows.shape[0], float(p.rate.const)))
+        return
+    d = block.durations
+    raw = st.p_time[key] + block.rates * (st.dt - start)
+    n = np.floor(raw * block.inverse)
+    phase = raw - n * d
+    # The same two branch-free corrections as players.advance: phase in [0, d).
+    under = phase < 0.0
+    n -= under
+    phase += under * d
+    over = phase >= d
+    n += over
+    phase -= over * d
+    st.p_time[key] = phase
+    st.p_loops[key] += n.astype(np.int64)
+    st.p_rate[key] = block.rates
+    st.p_at[key] = st.dt
 
 
 def advance_machine(st: RuntimeState, mid: int, rows: np.ndarray, start: np.ndarray,
@@ -44,10 +129,23 @@ def advance_machine(st: RuntimeState, mid: int, rows: np.ndarray, start: np.ndar
     """Advance the current state of machine `mid` (and its live fade source, passively)."""
     mach = st.graph.machines[mid]
     cur = st.cur[mid, rows]
+    src = st.src[mid, rows]
+    if cur.shape[0] == 1 or (cur == cur[0]).all():
+        # One state for every row (always at N = 1): no gathers.
+        advance_scope(st, mach.states[int(cur[0])].body, rows, start, passive)
+        if src[0] >= 0 and (cur.shape[0] == 1 or (src == src[0]).all()):
+            advance_scope(st, mach.states[int(src[0])].body, rows, start, np.ones(rows.shape[0], dtype=bool))
+            return
+        if cur.shape[0] == 1 or not (src >= 0).any():
+            return
+        for s in np.unique(src[src >= 0]):
+            sel = src == s
+            advance_scope(st, mach.states[int(s)].body, rows[sel], start[sel],
+                          np.ones(int(sel.sum()), dtype=bool))
+        return
     for s in np.unique(cur):
         sel = cur == s
         advance_scope(st, mach.states[int(s)].body, rows[sel], start[sel], passive[sel])
-    src = st.src[mid, rows]
     if (src >= 0).any():
         for s in np.unique(src[src >= 0]):
             sel = src == s

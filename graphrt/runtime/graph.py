@@ -21,6 +21,7 @@ from ..clip import Clip
 from ..diagnostics import Diagnostic, GraphError
 from ..document import models as m
 from ..rig import Rig
+from .advance import build_advance_plans
 from .layout import MOVER_EXTRAS, PoseLayout
 from .compiler import Compiler, build_tables, compile_expression
 from .machines import Delivery, build_delivery
@@ -108,6 +109,7 @@ class CompiledGraph:
     sync_tables: tuple = ()               # graphrt.runtime.sync.SyncGroup per sync group
     diagnostics: tuple[Diagnostic, ...] = ()
     machine_index: Mapping[str, int] = field(default_factory=dict)
+    advance_plans: tuple = ()             # graphrt.runtime.advance.AdvancePlan per scope
 
     @property
     def root(self) -> Scope:
@@ -236,4 +238,5 @@ def compile_graph(document: m.GraphDocument, rig: Rig, clips: Mapping[str, Clip]
             for grp in program.syncs),
         delivery=build_delivery(tuple(program.scopes), tuple(program.machines)),
         diagnostics=tuple(diagnostics),
-        machine_index={mc.path: mc.index for mc in program.machines})
+        machine_index={mc.path: mc.index for mc in program.machines},
+        advance_plans=build_advance_plans(program.scopes, program.players, clips_out, program.syncs))
