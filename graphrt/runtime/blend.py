@@ -522,12 +522,27 @@ def _weighted_floats(layout: PoseLayout, poses: Sequence[Pose], e: np.ndarray, u
     return acc
 
 
+# An input used by fewer rows than this share of the batch is blended on those rows only
+# (gathered), so a 2D grid of nine samples costs about its four corners per row.
+_SPARSE_SHARE = 0.6
+
+
 def _weighted_quats(poses: Sequence[Pose], e: np.ndarray, used: list[int], heavy: np.ndarray) -> np.ndarray:
     ref = _select_rows(poses, used, heavy, "quats")
     acc = np.zeros_like(ref)
+    batch = e.shape[0]
     for k in used:
         q = poses[k].quats
-        coef = np.copysign(e[:, k:k + 1], K.qdot(q, ref))     # (B, N): weight on ref's hemisphere
+        ek = e[:, k]
+        rows = np.flatnonzero(ek) if batch > 1 else None
+        if rows is not None and rows.size < _SPARSE_SHARE * batch:
+            qk = q[rows]
+            coef = np.copysign(ek[rows][:, None], K.qdot(qk, ref[rows]))   # on ref's hemisphere
+            for i in range(4):
+                qk[..., i] *= coef
+            acc[rows] += qk
+            continue
+        coef = np.copysign(ek[:, None], K.qdot(q, ref))     # (B, N): weight on ref's hemisphere
         for i in range(4):
             acc[..., i] += coef * q[..., i]
     return K.qnormalize(acc)
@@ -573,7 +588,8 @@ def combine(layout: PoseLayout, base: Pose | None, wbase, parts: Sequence[Combin
         fc, qc = part.mask.floats, part.mask.quats
         if fc.size:
             if full:
-                result.floats[:, fc] = part.pose.floats[:, fc]
+                for run in _runs(part.mask, "floats"):
+                    result.floats[:, run] = part.pose.floats[:, run]
             else:
                 cur = result.floats[:, fc]
                 new = np.empty_like(cur)
@@ -583,13 +599,28 @@ def combine(layout: PoseLayout, base: Pose | None, wbase, parts: Sequence[Combin
                 result.floats[:, fc] = new
         if qc.size:
             if full:
-                result.quats[:, qc] = part.pose.quats[:, qc]
+                for run in _runs(part.mask, "quats"):
+                    result.quats[:, run] = part.pose.quats[:, run]
             else:
                 cur = result.quats[:, qc]
                 new = K.qslerp(cur, np.where((alpha > 0)[:, None, None], part.pose.quats[:, qc], cur),
                                alpha.astype(dtype)[:, None])
                 result.quats[:, qc] = new
     return result, out_w
+
+
+def _runs(mask: MaskIndices, kind: str) -> list[slice]:
+    """A mask's float or quaternion indices as runs of consecutive indices (slices),
+    cached on the mask: copying a few slices is several times faster than a fancy index
+    (an upper-body mask is two runs of joints in depth-first order)."""
+    cache = mask.__dict__.setdefault("_runs", {})
+    runs = cache.get(kind)
+    if runs is None:
+        idx = getattr(mask, kind)
+        breaks = np.flatnonzero(np.diff(idx) != 1) + 1
+        runs = [slice(int(r[0]), int(r[-1]) + 1) for r in np.split(idx, breaks) if r.size]
+        cache[kind] = runs
+    return runs
 
 
 def mirror(layout: PoseLayout, a: Pose, wa, *, out: Pose | None = None) -> tuple[Pose, np.ndarray]:
