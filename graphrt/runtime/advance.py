@@ -40,6 +40,16 @@ class LoopBlock:
 
 
 @dataclass(frozen=True, eq=False)
+class SyncPlan:
+    """A sync group's shortcuts: `unit_rate` when every member plays at the constant
+    rate 1 (the group rate is then exactly 1), `block` when every member is a plain
+    looping player (advanced together with their (n, k) member rates)."""
+
+    unit_rate: bool
+    block: LoopBlock | None
+
+
+@dataclass(frozen=True, eq=False)
 class AdvancePlan:
     """What `advance_scope` does for one scope: the loop block, the other unsynced
     players one by one, the sync groups and the machines."""
@@ -48,12 +58,33 @@ class AdvancePlan:
     singles: tuple[int, ...]
     syncs: tuple[int, ...]
     machines: tuple[int, ...]
+    sync_plans: tuple[SyncPlan, ...] = ()     # per entry of `syncs`
+
+
+def _loops_plainly(p, clip) -> bool:
+    """Loops, is never paused, has no markers and no root motion."""
+    return (p.end == "loop" and p.paused.is_const and not p.paused.const and clip.duration > 0
+            and clip.marker_times.size == 0 and (clip.root_motion is None or not clip.root_motion.has_motion))
 
 
 def _plain_loop(p, clip) -> bool:
-    return (p.end == "loop" and p.sync < 0 and p.rate.is_const and p.paused.is_const and not p.paused.const
-            and clip.duration > 0 and clip.marker_times.size == 0
-            and (clip.root_motion is None or not clip.root_motion.has_motion))
+    return p.sync < 0 and p.rate.is_const and _loops_plainly(p, clip)
+
+
+def _block(pids: list[int], players_, clips) -> LoopBlock:
+    consecutive = pids == list(range(pids[0], pids[0] + len(pids)))
+    index = slice(pids[0], pids[-1] + 1) if consecutive else np.array(pids, dtype=np.intp)
+    d = [float(clips[players_[pid].clip].duration) for pid in pids]
+    rates = np.array([[float(players_[pid].rate.const) if players_[pid].rate.is_const else np.nan] for pid in pids])
+    return LoopBlock(index, rates, np.array(d).reshape(-1, 1), np.array([1.0 / x for x in d]).reshape(-1, 1))
+
+
+def _sync_plan(grp, players_, clips) -> SyncPlan:
+    members = [players_[pid] for pid in grp.players]
+    unit = all(p.rate.is_const and p.rate.const == 1.0 and p.paused.is_const and not p.paused.const
+               for p in members)
+    plain = all(_loops_plainly(p, clips[p.clip]) for p in members)
+    return SyncPlan(unit, _block(list(grp.players), players_, clips) if plain else None)
 
 
 def build_advance_plans(scopes, players_, clips, syncs) -> tuple[AdvancePlan, ...]:
@@ -64,15 +95,10 @@ def build_advance_plans(scopes, players_, clips, syncs) -> tuple[AdvancePlan, ..
         synced = {pid for gid in scope.syncs for pid in syncs[gid].players}
         free = [pid for pid in scope.players if pid not in synced]
         loop = [pid for pid in free if _plain_loop(players_[pid], clips[players_[pid].clip])]
-        block = None
-        if loop:
-            consecutive = loop == list(range(loop[0], loop[0] + len(loop)))
-            index = slice(loop[0], loop[-1] + 1) if consecutive else np.array(loop, dtype=np.intp)
-            d = [float(clips[players_[pid].clip].duration) for pid in loop]
-            block = LoopBlock(index, np.array([[float(players_[pid].rate.const)] for pid in loop]),
-                              np.array(d).reshape(-1, 1), np.array([1.0 / x for x in d]).reshape(-1, 1))
+        block = _block(loop, players_, clips) if loop else None
         singles = tuple(pid for pid in free if pid not in loop)
-        plans.append(AdvancePlan(block, singles, tuple(scope.syncs), tuple(scope.machines)))
+        plans.append(AdvancePlan(block, singles, tuple(scope.syncs), tuple(scope.machines),
+                                 tuple(_sync_plan(syncs[gid], players_, clips) for gid in scope.syncs)))
     return tuple(plans)
 
 
@@ -85,8 +111,8 @@ def advance_scope(st: RuntimeState, scope_id: int, rows: np.ndarray, start: np.n
     g = st.graph
     plan = g.advance_plans[scope_id]
     env = Env(st, rows, g.scopes[scope_id].machine, offset=start) if plan.singles or plan.syncs else None
-    for gid in plan.syncs:
-        _advance_sync(st, gid, rows, start, passive, env)
+    for gid, sp in zip(plan.syncs, plan.sync_plans):
+        _advance_sync(st, gid, rows, start, passive, env, sp)
     if plan.block is not None:
         _advance_block(st, plan.block, rows, start)
     if plan.singles:
@@ -96,19 +122,22 @@ def advance_scope(st: RuntimeState, scope_id: int, rows: np.ndarray, start: np.n
         advance_machine(st, mid, rows, start, passive)
 
 
-def _advance_block(st: RuntimeState, block: LoopBlock, rows: np.ndarray, start: np.ndarray) -> None:
-    """`players.advance` (end mode loop) for every player of the block at once."""
+def _advance_block(st: RuntimeState, block: LoopBlock, rows: np.ndarray, start: np.ndarray,
+                   rates: np.ndarray | None = None) -> None:
+    """`players.advance` (end mode loop) for every player of the block at once, at the
+    block's constant rates or at `rates` (k, n)."""
     P = block.players
     every = rows is st.all_idx
     key = P if every else (P, rows)
+    if rates is None:
+        rates = block.rates
     if st.p_done[key].any():      # never for looping players; kept exact all the same
-        for pid in np.arange(st.p_time.shape[0])[P]:
-            p = st.graph.players[int(pid)]
-            _advance_player(st, int(pid), rows, start, np.zeros(rows.shape[0], dtype=bool),
-                            np.full(rows.shape[0], float(p.rate.const)))
+        full = np.broadcast_to(rates, (rates.shape[0], rows.shape[0]))
+        for k, pid in enumerate(np.arange(st.p_time.shape[0])[P]):
+            _advance_player(st, int(pid), rows, start, np.zeros(rows.shape[0], dtype=bool), full[k].copy())
         return
     d = block.durations
-    raw = st.p_time[key] + block.rates * (st.dt - start)
+    raw = st.p_time[key] + rates * (st.dt - start)
     n = np.floor(raw * block.inverse)
     phase = raw - n * d
     # The same two branch-free corrections as players.advance: phase in [0, d).
@@ -120,7 +149,7 @@ def _advance_block(st: RuntimeState, block: LoopBlock, rows: np.ndarray, start: 
     phase -= over * d
     st.p_time[key] = phase
     st.p_loops[key] += n.astype(np.int64)
-    st.p_rate[key] = block.rates
+    st.p_rate[key] = rates
     st.p_at[key] = st.dt
 
 
@@ -183,7 +212,7 @@ def _advance_player(st: RuntimeState, pid: int, rows: np.ndarray, start: np.ndar
 
 
 def _advance_sync(st: RuntimeState, gid: int, rows: np.ndarray, start: np.ndarray,
-                  passive: np.ndarray, env: Env) -> None:
+                  passive: np.ndarray, env: Env, plan: SyncPlan | None = None) -> None:
     """Phase-lock a sync group: each member plays at rᵢ = rate·dᵢ·Σ ŵⱼ/dⱼ
     (`graphrt.runtime.sync`), the lecture's formulas for two players; the group rate
     is the weight-blended rate of the members (1 unless they say otherwise)."""
@@ -191,11 +220,17 @@ def _advance_sync(st: RuntimeState, gid: int, rows: np.ndarray, start: np.ndarra
     grp = g.syncs[gid]
     n = rows.shape[0]
     w = sync_weights(st, gid, env, n)
-    rates = np.stack([_player_rate(g.players[pid], env, n) for pid in grp.players], axis=1)
     total = w.sum(axis=1)
-    rate = np.where(total > 0, (w * rates).sum(axis=1) / np.where(total > 0, total, 1.0), rates[:, 0])
+    if plan is not None and plan.unit_rate:
+        rate = 1.0      # Σ wᵢ·1 / Σ wᵢ is exactly 1, and 1 where every weight is 0
+    else:
+        rates = np.stack([_player_rate(g.players[pid], env, n) for pid in grp.players], axis=1)
+        rate = np.where(total > 0, (w * rates).sum(axis=1) / np.where(total > 0, total, 1.0), rates[:, 0])
     w = np.where(total[:, None] > 0, w, 1.0)
     member_rates = g.sync_tables[gid].rates(w, rate)
+    if plan is not None and plan.block is not None:
+        _advance_block(st, plan.block, rows, start, member_rates.T)
+        return
     for k, pid in enumerate(grp.players):
         _advance_player(st, pid, rows, start, passive, member_rates[:, k])
 

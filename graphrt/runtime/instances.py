@@ -75,6 +75,8 @@ class InstanceSet:
         self._st.launch_fn = self._launch
         self._mover_cfg = MoverConfig.from_spec(graph.mover.spec) if graph.mover is not None else None
         self._launches = np.full(self.count, np.nan)
+        self._launch_pending = False
+        self._no_events: FrameEvents | None = None     # shared by frames without events (all arrays empty)
         self._callbacks: list[tuple[str, object, Callable]] = []
         self._vel_col = graph.layout.float_names.index("mover.velocity")
         self._init_rows(np.arange(self.count))
@@ -241,14 +243,18 @@ class InstanceSet:
         t0, t1 = self._interval(dt)
         st.t0, st.dt = t0, t1 - t0
         all_rows = st.all_idx
-        zero = np.zeros(self.count)
         mach.begin_update(st)
         mach.start_conditions(st)
-        advance_scope(st, 0, all_rows, zero, np.zeros(self.count, dtype=bool))
+        advance_scope(st, 0, all_rows, st.zeros, st.falses)
         mach.process_events(st)
         mach.end_of_update(st)
         pose, _ = evaluate_scope(st, 0, all_rows)
-        events = frame_events(st.log, t0, g.events, self._state_name)
+        if st.log.size:
+            events = frame_events(st.log, t0, g.events, self._state_name)
+        else:
+            if self._no_events is None:
+                self._no_events = FrameEvents.empty(g.events, self._state_name)
+            events = self._no_events
         st.log.clear()
         for ev, inst, scope, kind, tree in st.deferred_rows:
             st.log.add([inst], 0.0, ev, scope=scope, kind=DEFERRED if kind != mach.FINAL else kind, tree=tree)
@@ -263,6 +269,7 @@ class InstanceSet:
     # -- mover ---------------------------------------------------------------------------
     def _launch(self, rows: np.ndarray, speed: np.ndarray) -> None:
         self._launches[rows] = speed
+        self._launch_pending = True
 
     def _move(self, pose: Pose, dt: float) -> np.ndarray:
         st = self._st
@@ -274,18 +281,22 @@ class InstanceSet:
         speed = values(mv.speed, env, self.count) if mv.speed is not None else \
             pose.floats[:, self._vel_col].astype(np.float64)
         turn = values(mv.turn_rate, env, self.count) if mv.turn_rate is not None else None
-        state = MoverState(**{f: st.mover[f] for f in _MOVER_FIELDS})
-        launch = self._launches if np.isfinite(self._launches).any() else None
+        state = MoverState(*[st.mover[f] for f in _MOVER_FIELDS])
+        launch = None
+        if self._launch_pending:      # set by _launch (on_enter: launch) and restore()
+            self._launch_pending = False
+            if np.isfinite(self._launches).any():
+                launch = self._launches
         root = pose.floats[:, g.layout.mover_columns].astype(np.float64) if self._mover_cfg.root_motion else None
         new, ev = mover_step(self._mover_cfg, state, dt, speed=speed, turn_rate=turn, root_delta=root,
                              launch=launch)
-        self._launches[:] = np.nan
+        if launch is not None:
+            self._launches[:] = np.nan
         for f in _MOVER_FIELDS:
             st.mover[f][...] = getattr(new, f)
         for eid, hits in ((g.event_index["NEAR_GROUND"], ev.near_ground), (g.event_index["HIT_WALL"], ev.hit_wall)):
-            rows = np.flatnonzero(hits)
-            if rows.size:
-                mach.add_broadcast(st, rows, 0.0, eid, MOVER)
+            if hits.any():
+                mach.add_broadcast(st, np.flatnonzero(hits), 0.0, eid, MOVER)
         return matrices(new, dtype=st.dtype)
 
     # -- host callbacks ---------------------------------------------------------------------
@@ -328,6 +339,7 @@ class InstanceSet:
     def restore(self, snap: dict) -> None:
         self._st.restore(snap)
         self._launches[...] = snap["launches"]
+        self._launch_pending = True
 
     def trace(self) -> Trace:
         """Every transition so far: time, instance, machine, from, to, cause."""

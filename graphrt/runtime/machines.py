@@ -112,7 +112,7 @@ def add_broadcast(st: RuntimeState, inst: np.ndarray, time, event: int, kind: in
 def begin_update(st: RuntimeState) -> None:
     st.count_tr[...] = 0
     np.negative(st.tis, out=st.enter_off)
-    st.deferred_noted = np.zeros_like(st.count_tr, dtype=bool)
+    st.deferred_noted[...] = False
 
 
 def start_conditions(st: RuntimeState) -> None:
@@ -256,8 +256,10 @@ def when_transition(st: RuntimeState, mid: int, inst: np.ndarray, T: np.ndarray)
 def _accept(st, mid, cand, sel, inst, time, out) -> None:
     """Set out[r] = cand[r] on selected rows whose transition's condition holds."""
     mach = st.graph.machines[mid]
-    for t in np.unique(cand[sel]):
-        r = np.flatnonzero(sel & (cand == t))
+    cs = cand[sel]
+    single = cs.shape[0] == 1 or (cs == cs[0]).all()
+    for t in (cs[0],) if single else np.unique(cs):
+        r = np.flatnonzero(sel) if single else np.flatnonzero(sel & (cand == t))
         tr = mach.transitions[int(t)]
         if tr.when is None:
             out[r] = t
@@ -270,7 +272,7 @@ def _accept(st, mid, cand, sel, inst, time, out) -> None:
 def check_conditions(st: RuntimeState, mid: int, inst: np.ndarray, T: np.ndarray) -> None:
     """Fire the first true `when` transition of each instance's current state (at T)."""
     mach = st.graph.machines[mid]
-    if mach.on_when.size == 0 or (mach.on_when < 0).all():
+    if not mach.has_when:
         return
     tr = when_transition(st, mid, inst, T)
     fire_rows = tr >= 0

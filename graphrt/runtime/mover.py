@@ -229,6 +229,8 @@ def _sinc(x: np.ndarray) -> np.ndarray:
 
 def _speed_profile(config: MoverConfig, v0: np.ndarray, target: np.ndarray, dt: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(new speed, distance travelled) moving v0 towards target under the limits."""
+    if (target == v0).all():      # cruising: no change, the general formula gives exactly this
+        return v0.copy(), v0 * dt
     delta = target - v0
     speeding_up = ((v0 >= 0) & (delta > 0)) | ((v0 <= 0) & (delta < 0))
     acc = np.inf if config.acceleration is None else float(config.acceleration)
@@ -292,7 +294,8 @@ def step(config: MoverConfig, state: MoverState, dt, *, speed=None, turn_rate=No
             armed = armed | go
     g = float(config.gravity)
     air = ~grounded
-    if air.any():
+    flying = bool(air.any())
+    if flying:
         pos[:, 1] += np.where(air, vy * dt_v - 0.5 * g * dt_v * dt_v, 0.0)
         vy = np.where(air, vy - g * dt_v, vy)
 
@@ -300,6 +303,14 @@ def step(config: MoverConfig, state: MoverState, dt, *, speed=None, turn_rate=No
         pos, touching = _walls(config, state.position, pos)
     else:
         touching = np.zeros(b, dtype=bool)
+
+    if not flying and config.height_fn is None:
+        # Everyone stays on flat ground: what the general case below computes, with the
+        # height above the ground exactly 0.
+        pos[:, 1] = config.ground_height
+        armed = armed | (0.0 >= config.near_ground)
+        new = MoverState(pos, yaw, np.zeros(b), v1, omega, grounded, armed, touching)
+        return new, MoverEvents(np.zeros(b, dtype=bool), touching & ~state.touching)
 
     h = config.ground(pos[:, 0], pos[:, 2])
     # Land when at or below the ground and not rising; a rising mover below the ground

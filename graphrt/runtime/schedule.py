@@ -19,6 +19,7 @@ that lives in `graphrt.runtime.instances.InstanceSet`.
 """
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 from typing import Callable, Mapping, Sequence
 
@@ -202,6 +203,11 @@ class Machine:
     # on_when[s, k]: k-th condition-only candidate transition of state s, -1 padded.
     on_when: np.ndarray = field(default=None)   # type: ignore[assignment]
     has_fades: bool = False
+
+    @functools.cached_property
+    def has_when(self) -> bool:
+        """Some state has a condition-only transition (else conditions are never checked)."""
+        return self.on_when is not None and self.on_when.size > 0 and bool((self.on_when >= 0).any())
 
     def state_index(self, name: str) -> int:
         for i, s in enumerate(self.states):

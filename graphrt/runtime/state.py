@@ -83,6 +83,11 @@ class RuntimeState:
         self.dt = 0.0
         self.prune = True
         self.all_idx = np.arange(n)
+        # Offsets 0 and "not passive" for every instance (read-only: shared by every update).
+        self.zeros = np.zeros(n)
+        self.falses = np.zeros(n, dtype=bool)
+        self.zeros.flags.writeable = False
+        self.falses.flags.writeable = False
         self.deferred_noted = np.zeros((Mn, n), dtype=bool)
         self.deferred_rows: list[tuple[int, int, int, int, int]] = []
         self.launch_fn = None              # set by the instance set: mover launch(rows, speed)
