@@ -167,11 +167,27 @@ def layout(rig: "Rig") -> KinematicLayout:
     return cached
 
 
+def check_pose_fits(rig: "Rig", pose: Pose) -> None:
+    """A ValueError saying what to do when `pose` is not in `rig`'s layout.
+
+    The common case is a clip loaded without `rig=` (a glTF or BVH clip then holds only
+    its animated channels); indexing such a pose would fail deep inside with an IndexError."""
+    floats, quats = pose.floats.shape[-1], pose.quats.shape[-2]
+    if floats == len(rig.floats) and quats == len(rig.quats):
+        return
+    raise ValueError(
+        f"the pose has {floats} floats and {quats} quaternions per instance, but rig {rig.name!r} "
+        f"lays out {len(rig.floats)} floats and {len(rig.quats)} quaternions: evaluate a clip "
+        f"in this rig's layout (graphrt.load_clip(path, rig=rig) or clip.bind(rig))")
+
+
 def local_matrices(rig: "Rig", pose: Pose) -> np.ndarray:
     """(B, J, 4, 4) local matrices of `pose` on `rig`."""
+    check_pose_fits(rig, pose)
     return layout(rig).local_matrices(pose)
 
 
 def forward_kinematics(rig: "Rig", pose: Pose) -> np.ndarray:
     """(B, J, 4, 4) world matrices of `pose` on `rig` (the character's model space)."""
+    check_pose_fits(rig, pose)
     return layout(rig).world_matrices(pose)

@@ -150,3 +150,15 @@ def test_limits_and_clamp():
     clamped = rig.clamp(pose)
     assert np.array_equal(clamped.floats, [[-2.0, 0.5, 2.0], [-1.0, -9.0, -9.0]])
     assert np.array_equal(pose.floats[0], [-3.0, 1.0, 2.0])    # the input is untouched
+
+
+def test_pose_of_another_layout_is_a_clear_error():
+    """A pose that is not in the rig's layout (e.g. a glTF clip loaded without `rig=`)
+    is a ValueError naming both layouts, not an IndexError from deep inside FK."""
+    rig = euler_arm()
+    short = Pose.identity(2, len(rig.floats) - 3, 0)
+    extra_quat = Pose.identity(2, len(rig.floats), 1)
+    for pose in (short, extra_quat):
+        for fk in (rig.forward_kinematics, rig.local_matrices, rig.joint_positions):
+            with pytest.raises(ValueError, match=r"rig 'arm' lays out 9 floats and 0 quaternions.*rig=rig"):
+                fk(pose)
