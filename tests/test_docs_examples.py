@@ -1,0 +1,37 @@
+"""The examples the docs show work as shown (a user copies them first).
+
+Each test takes a block out of a docs page, puts it next to the project's own humanoid
+rig and clips (graphs/), and runs it the way the page says."""
+from __future__ import annotations
+
+import re
+import shutil
+from pathlib import Path
+
+from graphrt.compile import validate_file
+
+ROOT = Path(__file__).resolve().parents[1]
+DOCS = ROOT / "docs"
+GRAPHS = ROOT / "graphs"
+
+
+def block_after(page: str, heading: str, lang: str) -> str:
+    """The first ```lang fenced block after `heading` in docs/`page`."""
+    text = (DOCS / page).read_text(encoding="utf-8")
+    start = text.index(heading)
+    match = re.compile(rf"^```{lang}\n(.*?)^```", re.S | re.M).search(text, start)
+    assert match, f"no {lang} block after {heading!r} in {page}"
+    return match.group(1)
+
+
+def test_format_whole_document_example_validates_strictly(tmp_path):
+    """docs/format.md's "A whole document" validates with no error and no warning."""
+    (tmp_path / "rigs").mkdir()
+    (tmp_path / "clips").mkdir()
+    shutil.copy(GRAPHS / "rigs" / "humanoid.skel", tmp_path / "rigs" / "hero.skel")
+    for clip in ("stand", "walk", "run", "crouch", "dead"):
+        shutil.copy(GRAPHS / "clips" / f"{clip}.anim", tmp_path / "clips")
+    path = tmp_path / "jump.yaml"
+    path.write_text(block_after("format.md", "## A whole document", "yaml"), encoding="utf-8")
+    result = validate_file(path)
+    assert [d.format() for d in result.diagnostics] == []
