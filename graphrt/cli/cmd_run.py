@@ -36,7 +36,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", metavar="FILE", help="write the run to FILE.npz, FILE.csv or FILE.json")
     parser.add_argument("--trace", action="store_true", help="print every transition")
     parser.add_argument("--explain", metavar="STATE",
-                        help="after the run, list the ways out of STATE (name or MACHINE/STATE) "
+                        help="after the run, list the ways out of STATE (a name, MACHINE/STATE, or a "
+                             "state path as the summary shows it, e.g. air/float) "
                              "and what each waited for")
     parser.add_argument("--dtype", choices=sorted(FLOAT_DTYPES), default="float64", help="pose dtype")
 
@@ -104,10 +105,15 @@ def run(args: argparse.Namespace) -> int:
             crowd.set(name, value)
         for _, name in events:
             graph.event_id(name)
-        if args.explain:
-            crowd.explain(args.explain)
     except (KeyError, ValueError, TypeError) as err:
         return _problem(str(err.args[0]) if err.args else str(err))
+    if args.explain:
+        args.explain = _explain_name(graph, args.explain)
+        try:
+            crowd.explain(args.explain)
+        except KeyError:
+            states = ", ".join(f"{m.path}/{s.name}" for m in graph.machines for s in m.states)
+            return _problem(f"--explain {args.explain!r}: no such state; states: {states or 'none'}")
 
     recording = _run(crowd, args.fps, args.duration, events, graph)
     if args.out:
@@ -125,6 +131,19 @@ def run(args: argparse.Namespace) -> int:
         from graphrt.runtime.trace import format_explain
         print(format_explain(crowd.explain(args.explain)))
     return 0
+
+
+def _explain_name(graph, name: str) -> str:
+    """`--explain` also takes a state path as `state()` and the summary show it: `air/float`
+    of the top machine `main` is the state `main/air/float`. Names the runtime resolves
+    itself (a state name, or MACHINE_PATH/STATE) pass unchanged."""
+    prefix = name.rpartition("/")[0]
+    if not prefix or prefix in graph.machine_index:
+        return name
+    for m in graph.machines:
+        if not m.ancestors and f"{m.path}/{prefix}" in graph.machine_index:
+            return f"{m.path}/{name}"
+    return name
 
 
 class _Recording:

@@ -1,0 +1,100 @@
+"""Review R2 of issues 4 and 5: behaviours a user hit that no other test covered.
+
+Graphs are written into tmp_path and read the runtime fixtures (tests/data/runtime: the
+tiny rig, clips whose root.tx = base + local time) through `roots=`.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import graphrt
+from graphrt.cli.main import main
+
+DATA = Path(__file__).parent / "data" / "runtime"
+GRAPHS = Path(__file__).parent.parent / "graphs"
+
+# odd37.anim: root.tx = 60 + u for local time u in [0, 0.37] (make_fixtures.py).
+BACKWARDS_STATE = f"""\
+graphrt: 1
+name: backwards_state
+rig: {DATA / 'tiny.skel'}
+clips:
+  loop1: {{source: {DATA / 'clips/loop1.anim'}}}
+  odd37: {{source: {DATA / 'clips/odd37.anim'}}}
+events: [GO]
+nodes:
+  main: {{type: state_machine, machine: m}}
+output: main
+machines:
+  m:
+    initial: idle
+    states:
+      idle: {{clip: loop1}}
+      rev: {{clip: odd37, end: event, rate: -1}}
+    transitions:
+      - {{from: idle, on: GO, to: rev}}
+      - {{from: rev, on: END, to: idle}}
+"""
+
+BACKWARDS_NODE = f"""\
+graphrt: 1
+name: backwards_node
+rig: {DATA / 'tiny.skel'}
+clips:
+  odd37: {{source: {DATA / 'clips/odd37.anim'}}}
+parameters:
+  r: {{type: float, default: -1, min: -2, max: 2}}
+nodes:
+  p: {{type: clip, clip: odd37, rate: r, end: hold}}
+output: p
+"""
+
+
+def _load(tmp_path: Path, text: str):
+    path = tmp_path / "g.yaml"
+    path.write_text(text)
+    return graphrt.load(path, roots=[DATA])
+
+
+_BACKWARDS = ("backwards players start at time 0 and never reach their end: "
+              "advance.reset_players must start them at the clip's end (REVIEW-R2.md, for the lead)")
+
+
+@pytest.mark.xfail(strict=True, reason=_BACKWARDS)
+def test_backwards_event_state_sends_end_after_its_duration(tmp_path):
+    """DESIGN: "playing backwards hits the start the same way" — a rate −1 state with
+    `end: event` plays its clip from the end down to 0 and sends END 0.37 s later."""
+    crowd = _load(tmp_path, BACKWARDS_STATE).instantiate(1)
+    crowd.send("GO")
+    frame = crowd.update(0.1)
+    assert frame.pose.floats[0, 0] == pytest.approx(60.27)      # 0.1 s before the end
+    for _ in range(5):
+        crowd.update(0.1)
+    rows = crowd.trace().records()
+    assert [(r["from"], r["to"]) for r in rows] == [("idle", "rev"), ("rev", "idle")]
+    assert rows[1]["time"] == pytest.approx(0.37)
+
+
+@pytest.mark.xfail(strict=True, reason=_BACKWARDS)
+def test_backwards_hold_node_plays_from_the_end_to_the_start(tmp_path):
+    crowd = _load(tmp_path, BACKWARDS_NODE).instantiate(1)
+    tx = [crowd.update(0.1).pose.floats[0, 0] for _ in range(5)]
+    np.testing.assert_allclose(tx, [60.27, 60.17, 60.07, 60.0, 60.0])
+
+
+def test_explain_takes_the_state_path_the_summary_shows(capsys):
+    """The summary prints `air/float`; `--explain air/float` explains that state."""
+    code = main(["run", str(GRAPHS / "character.yaml"), "--duration", "0.1", "--explain", "air/float"])
+    out = capsys.readouterr().out
+    assert code == 0
+    assert "ways out of main/air/float" in out and "waits for event NEAR_GROUND" in out
+
+
+def test_explain_of_an_unknown_state_lists_the_states(capsys):
+    code = main(["run", str(GRAPHS / "character.yaml"), "--duration", "0.1", "--explain", "air/flaot"])
+    err = capsys.readouterr().err
+    assert code == 1
+    assert "'main/air/flaot'" in err and "main/air/float" in err
