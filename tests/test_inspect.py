@@ -75,3 +75,15 @@ def test_inspect_unknown_type_exits_1(tmp_path, capsys):
 def test_inspect_missing_file_exits_2(capsys):
     assert main(["inspect", "/nonexistent/wasp.skel"]) == 2
     assert "file-not-found" in capsys.readouterr().err
+
+
+def test_inspect_a_folder_or_a_graph_document_says_what_it_is(tmp_path, capsys):
+    """A folder is 'a directory', not 'unknown file type'; a graph document points to validate."""
+    assert main(["inspect", str(tmp_path)]) == 1
+    err = capsys.readouterr().err
+    assert "error[file-unreadable]: this is a directory, not a file" in err
+    doc = tmp_path / "walk.yaml"
+    doc.write_text("graphrt: 1\n")
+    assert main(["inspect", str(doc)]) == 1
+    err = capsys.readouterr().err
+    assert "error[format-unknown]" in err and "graphrt validate" in err

@@ -39,22 +39,27 @@ FORMATS: dict[str, tuple[str, frozenset[str]]] = {
     ".glb": ("gltf", frozenset({"rig", "clip", "skin"})),
 }
 _WHAT = {"rig": "a rig", "clip": "a clip", "skin": "a skin"}
+_DOCUMENT_SUFFIXES = frozenset({".yaml", ".yml", ".json"})  # graph documents, not asset files
 
 
 def _reader(path: str | os.PathLike, want: str | None) -> ModuleType:
     """The reader module for `path`, after checking the file exists and can give `want`."""
     p = Path(path)
     suffix = p.suffix.lower()
+    if p.is_dir():  # before the suffix: a folder has none, and "unknown file type" would mislead
+        raise format_error(str(path), "this is a directory, not a file", code="file-unreadable",
+                           hint="name one rig, clip or skin file")
     entry = FORMATS.get(suffix)
     if entry is None:
         known = " ".join(FORMATS)
+        hint = f"graphrt reads {known}"
+        if suffix in _DOCUMENT_SUFFIXES:
+            hint += "; a graph document is checked by `graphrt validate` and pictured by `graphrt draw`"
         raise format_error(str(path), f"unknown file type '{suffix or p.name}'", code="format-unknown",
-                           hint=f"graphrt reads {known}")
+                           hint=hint)
     module_name, provides = entry
     if not p.exists():
         raise format_error(str(path), "no such file", code="file-not-found")
-    if p.is_dir():
-        raise format_error(str(path), "this is a directory, not a file", code="file-unreadable")
     if want is not None and want not in provides:
         can = ", ".join(f"load_{w}" for w in sorted(provides))
         raise format_error(str(path), f"a {suffix} file does not hold {_WHAT[want]}", code="format-unsupported",
