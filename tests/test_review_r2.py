@@ -98,3 +98,34 @@ def test_explain_of_an_unknown_state_lists_the_states(capsys):
     err = capsys.readouterr().err
     assert code == 1
     assert "'main/air/flaot'" in err and "main/air/float" in err
+
+
+ROOT = Path(__file__).parent.parent
+_WALL = " ms wall ("          # the summary's first line: wall time differs run to run
+
+
+def _run_transcripts(doc: str) -> list[tuple[list[str], list[str]]]:
+    """`$ graphrt run …` blocks of a docs page: (argv, the output lines shown)."""
+    out, lines = [], (ROOT / "docs" / doc).read_text().splitlines()
+    for i, line in enumerate(lines):
+        if line.startswith("$ graphrt run "):
+            shown = []
+            for nxt in lines[i + 1:]:
+                if nxt.startswith("```") or nxt.startswith("$ "):
+                    break
+                shown.append(nxt)
+            out.append((line[len("$ graphrt "):].split(), shown))
+    return out
+
+
+@pytest.mark.parametrize("doc", ["api.md", "state-machines.md"])
+def test_run_transcripts_in_the_docs_are_what_run_prints(doc, capsys, monkeypatch):
+    monkeypatch.chdir(ROOT)
+    blocks = _run_transcripts(doc)
+    assert blocks
+    for argv, shown in blocks:
+        assert main(argv) == 0
+        printed = capsys.readouterr().out.splitlines()
+        for line in shown:
+            if _WALL not in line:
+                assert line in printed, f"docs/{doc}: {' '.join(argv)}"
