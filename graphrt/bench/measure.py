@@ -47,6 +47,7 @@ class Row:
     runs_us_per_char_frame: list[float]
     host_us_per_frame: float = 0.0
     cpu_us_per_char_frame: float = 0.0  # median over runs of process CPU time (steadier on a busy machine)
+    scratch_bytes_per_instance: float = 0.0   # reused frame buffers, not state
     states: dict[str, float] = field(default_factory=dict)   # share of instances per state
     shares: dict[str, float] | None = None                    # phase shares (graphrt rows)
     naive_ratio: float | None = None   # naive µs / graphrt µs at this count, same run
@@ -116,21 +117,36 @@ def _array_bytes(obj, depth: int = 0, seen: set | None = None) -> int:
     elif isinstance(obj, (list, tuple)):
         items = obj
     elif hasattr(obj, "__dict__"):
-        items = vars(obj).values()
+        items = [v for k, v in vars(obj).items() if k not in SCRATCH]
     else:
         return 0
     return sum(_array_bytes(v, depth + 1, seen) for v in items)
 
 
+SCRATCH = ("_scatter_buffers",)
+"""Attributes of the runtime state that are scratch (reused frame buffers), not state."""
+
+
 def instance_set_bytes(crowd) -> int:
-    """All array memory held by an instance set (its state, queues, mover)."""
+    """All array memory held by an instance set (its state, queues, mover), scratch
+    buffers excluded (`scratch_bytes`)."""
     return _array_bytes(crowd)
+
+
+def scratch_bytes(crowd) -> int:
+    """Array memory of the frame buffers the runtime keeps for reuse (not state)."""
+    st = getattr(crowd, "_st", None)
+    return sum(_array_bytes(getattr(st, k, None) or {}) for k in SCRATCH) if st is not None else 0
 
 
 def state_bytes_per_instance(graph, counts: tuple[int, int] = (256, 512)) -> float:
     """Per-instance state bytes: the slope of `instance_set_bytes` between two counts
     (after a few updates, so lazily grown buffers are counted)."""
-    sizes = []
+    return _slopes(graph, counts)[0]
+
+
+def _slopes(graph, counts: tuple[int, int]) -> tuple[float, float]:
+    sizes, scratch = [], []
     for n in counts:
         crowd = graph.instantiate(n)
         host = CrowdHost(crowd, Workload.build(n, 10, seed=3))
@@ -138,7 +154,14 @@ def state_bytes_per_instance(graph, counts: tuple[int, int] = (256, 512)) -> flo
             host.apply(k)
             crowd.update(DT)
         sizes.append(instance_set_bytes(crowd))
-    return (sizes[1] - sizes[0]) / (counts[1] - counts[0])
+        scratch.append(scratch_bytes(crowd))
+    span = counts[1] - counts[0]
+    return (sizes[1] - sizes[0]) / span, (scratch[1] - scratch[0]) / span
+
+
+def scratch_bytes_per_instance(graph, counts: tuple[int, int] = (256, 512)) -> float:
+    """Per-instance bytes of reused frame buffers (`scratch_bytes`), for the record."""
+    return _slopes(graph, counts)[1]
 
 
 # -- timing ----------------------------------------------------------------------------------

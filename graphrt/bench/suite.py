@@ -39,6 +39,7 @@ class BenchConfig:
     shares: bool = True              # measure phase shares (separate pass)
     shares_frames: int = 20
     load_repeats: int = 3            # loads timed after the first
+    tune_allocator: bool = False     # glibc mallopt (graphrt.runtime.kernels.tune_allocator), process-wide
     folder: str | None = None        # where to write the reference graph (temp when None)
     seed: int = 1
 
@@ -71,6 +72,10 @@ def _naive_plan(count: int, config: BenchConfig) -> tuple[int, int]:
 def run_benchmark(config: BenchConfig, progress: Callable[[str], None] | None = None) -> dict:
     say = progress or (lambda _msg: None)
     measure.import_runtime()
+    tuned = False
+    if config.tune_allocator:
+        from graphrt.runtime.kernels import tune_allocator
+        tuned = tune_allocator()
     with tempfile.TemporaryDirectory(prefix="graphrt-bench-") as tmp:
         folder = Path(config.folder or tmp)
         path = measure.write_graph(folder)
@@ -80,11 +85,12 @@ def run_benchmark(config: BenchConfig, progress: Callable[[str], None] | None = 
         rows: list[dict] = []
         for dtype in config.dtypes:
             graph = measure.load(path, dtype)
-            per_instance = measure.state_bytes_per_instance(graph)
+            per_instance, scratch = measure._slopes(graph, (256, 512))
             for n in config.counts:
                 say(f"{dtype} N={n}: batched")
                 row = measure.time_crowd(graph, n, config.frames, config.repeats, config.warmup, config.seed)
                 row.bytes_per_instance = per_instance
+                row.scratch_bytes_per_instance = scratch
                 if config.shares:
                     row.shares = measure.phase_shares(graph, n, config.shares_frames, config.warmup, config.seed)
                 naive_row = None
@@ -98,7 +104,9 @@ def run_benchmark(config: BenchConfig, progress: Callable[[str], None] | None = 
                 rows.append(row.as_dict())
                 if naive_row is not None:
                     rows.append(naive_row.as_dict())
-    return {"rows": rows, "load": load, "machine": machine_info(), "config": asdict(config)}
+    machine = machine_info()
+    machine["allocator_tuned"] = tuned
+    return {"rows": rows, "load": load, "machine": machine, "config": asdict(config)}
 
 
 def per_instance_naive(graph) -> float:
@@ -136,5 +144,5 @@ def format_table(result: dict) -> str:
     if m:
         env = ", ".join(f"{k}={v}" for k, v in m.get("env", {}).items()) or "none"
         out.append(f"machine: {m.get('cpu')} ({m.get('cores')} cores), Python {m.get('python')}, "
-                   f"numpy {m.get('numpy')}; env: {env}")
+                   f"numpy {m.get('numpy')}; env: {env}; allocator tuned: {m.get('allocator_tuned', False)}")
     return "\n".join(out)

@@ -29,6 +29,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--no-naive", action="store_true", help="skip the naive per-character baseline")
     parser.add_argument("--no-shares", action="store_true", help="skip the phase shares pass")
     parser.add_argument("--write", metavar="DIR", help="write the reference graph and assets into DIR and keep them")
+    parser.add_argument("--tune-allocator", action="store_true",
+                        help="raise glibc's mmap/trim thresholds first (process-wide; see docs/performance.md)")
     parser.add_argument("--quiet", action="store_true", help="no progress on stderr")
 
 
@@ -46,7 +48,7 @@ def run(args: argparse.Namespace) -> int:
     config = BenchConfig(counts=tuple(counts), dtypes=tuple(args.dtype or ("float64",)), frames=args.frames,
                          repeats=args.repeats, warmup=args.warmup, naive=not args.no_naive,
                          shares=not args.no_shares, folder=args.write,
-                         load_repeats=max(0, args.load_repeats))
+                         load_repeats=max(0, args.load_repeats), tune_allocator=args.tune_allocator)
     progress = None if args.quiet else (lambda msg: print(f"graphrt bench: {msg}", file=sys.stderr, flush=True))
     result = run_benchmark(config, progress)
     if args.json:

@@ -88,7 +88,7 @@ def evaluate_scope(st: RuntimeState, scope_id: int, rows: np.ndarray) -> tuple[P
             sub = np.flatnonzero(sel)
         pose, w = _evaluate_op(st, op, rows, sub, env, poses, weights, facts[i], coefs[i])
         if sub is not None:
-            pose, w = _scatter(pose, w, sub, n)
+            pose, w = _scatter(st, (scope_id, i), pose, w, sub, n)
         poses[i], weights[i] = pose, w
     out = scope.output
     if poses[out] is None:   # only when n == 0
@@ -144,12 +144,25 @@ def _take(pose: Pose, w: np.ndarray, sub):
     return Pose(pose.floats[sub], pose.quats[sub]), w[sub]
 
 
-def _scatter(pose: Pose, w: np.ndarray, sub: np.ndarray, n: int):
-    """A full-batch pose with `pose` in rows `sub`, zeros (weight 0) elsewhere.
+def _scatter(st: RuntimeState, key: tuple[int, int], pose: Pose, w: np.ndarray, sub: np.ndarray, n: int):
+    """A full-batch pose with `pose` in rows `sub`, weight 0 elsewhere.
+
     Consumers never read the other rows: there the input's coefficient or weight is 0,
-    and it is passed to the blend functions as absent."""
-    floats = np.zeros((n,) + pose.floats.shape[1:], dtype=pose.floats.dtype)
-    quats = np.zeros((n,) + pose.quats.shape[1:], dtype=pose.quats.dtype)
+    and it is passed to the blend functions as absent. So the pose lives in a buffer kept
+    per op (`key` = scope, op index) from frame to frame: only rows `sub` are written,
+    the others hold finite values of earlier frames (or zeros). Fresh full-batch arrays
+    every frame cost more in page faults than the copy itself (docs/performance.md).
+    A scope is evaluated at most once per update, so a buffer is never in use twice.
+    """
+    buffers = st.__dict__.setdefault("_scatter_buffers", {})
+    held = buffers.get(key)
+    fshape, qshape = pose.floats.shape[1:], pose.quats.shape[1:]
+    if (held is None or held[0].shape[0] < n or held[0].shape[1:] != fshape or held[1].shape[1:] != qshape
+            or held[0].dtype != pose.floats.dtype or held[1].dtype != pose.quats.dtype):
+        cap = max(n, st.count)
+        held = (np.zeros((cap,) + fshape, dtype=pose.floats.dtype), np.zeros((cap,) + qshape, dtype=pose.quats.dtype))
+        buffers[key] = held
+    floats, quats = held[0][:n], held[1][:n]
     floats[sub] = pose.floats
     quats[sub] = pose.quats
     wf = np.zeros(n)
