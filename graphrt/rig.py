@@ -123,6 +123,13 @@ class Rig:
     # Mirror partner of each joint (itself when none); () until `graphrt.mirror.with_mirror_tables` fills it.
     joint_mirror: tuple[int, ...] = ()
 
+    def __repr__(self) -> str:
+        # A summary: the generated dataclass repr prints every joint and channel (pages of
+        # text for a glTF rig) when a user looks at `graphrt.load_rig(...)` in a REPL.
+        source = f", source={self.source!r}" if self.source else ""
+        return (f"Rig({self.name!r}: {len(self.joints)} joints, {len(self.floats)} floats, "
+                f"{len(self.quats)} quats, mirror {self.mirror_mode.value}{source})")
+
     # -- layout --------------------------------------------------------------------------
     @property
     def float_names(self) -> list[str]:

@@ -162,3 +162,8 @@ def test_pose_of_another_layout_is_a_clear_error():
         for fk in (rig.forward_kinematics, rig.local_matrices, rig.joint_positions):
             with pytest.raises(ValueError, match=r"rig 'arm' lays out 9 floats and 0 quaternions.*rig=rig"):
                 fk(pose)
+
+
+def test_repr_is_a_summary_not_every_channel():
+    rig = euler_arm()
+    assert repr(rig) == "Rig('arm': 3 joints, 9 floats, 0 quats, mirror symmetric_frames)"
