@@ -475,6 +475,25 @@ class GltfFile:
         raise self.error("gltf-option", f"no animation named {animation!r}", ("animations",),
                          hint=f"available: {', '.join(map(repr, names))}")
 
+    def _key_times(self, index: int, path: tuple) -> np.ndarray:
+        """Accessor `index` as checked key times (K,), read once per accessor: exporters
+        share one input accessor among the samplers of an animation (read-only array)."""
+        cache = self.__dict__.setdefault("_times", {})
+        times = cache.get(index)
+        if times is not None:
+            return times
+        times = self.accessor(index, path, ("SCALAR",))[:, 0]
+        if np.any(np.diff(times) <= 0):
+            bad = int(np.argmax(np.diff(times) <= 0)) + 1
+            raise self.error("gltf-animation", f"key times must increase: key {bad} is at {times[bad]:g} s "
+                             f"after {times[bad - 1]:g} s", path)
+        if times[0] < 0:
+            raise self.error("gltf-animation", f"key times must not be negative (first is {times[0]:g})", path)
+        times = np.ascontiguousarray(times)
+        times.flags.writeable = False
+        cache[index] = times
+        return times
+
     def sampler(self, a: int, s: int) -> tuple[np.ndarray, np.ndarray, Interpolation]:
         """Key times (K,), raw outputs (count, width) and interpolation of sampler s of animation a."""
         path = ("animations", a, "samplers", s)
@@ -484,14 +503,7 @@ class GltfFile:
         if name not in _INTERPOLATION:
             raise self.error("gltf-animation", f"unknown interpolation {name!r}", path + ("interpolation",),
                              hint="expected LINEAR, STEP or CUBICSPLINE")
-        times = self.accessor(self.ref(spec, "input", path, "accessors"), path + ("input",), ("SCALAR",))[:, 0]
-        if np.any(np.diff(times) <= 0):
-            bad = int(np.argmax(np.diff(times) <= 0)) + 1
-            raise self.error("gltf-animation", f"key times must increase: key {bad} is at {times[bad]:g} s "
-                             f"after {times[bad - 1]:g} s", path + ("input",))
-        if times[0] < 0:
-            raise self.error("gltf-animation", f"key times must not be negative (first is {times[0]:g})",
-                             path + ("input",))
+        times = self._key_times(self.ref(spec, "input", path, "accessors"), path + ("input",))
         values = self.accessor(self.ref(spec, "output", path, "accessors"), path + ("output",))
         interp = _INTERPOLATION[name]
         expected = times.shape[0] * (3 if interp is Interpolation.CUBICSPLINE else 1)

@@ -29,6 +29,12 @@ from .sync import SyncGroup as SyncTable
 from .rootmotion import RootMotion, extract_root_motion
 from .schedule import Expr, Machine, Player, Scope, SyncGroup
 
+# Modules `load` needs that are otherwise imported lazily during the first load (numpy
+# imports numpy.ma on the first np.unique): imported with the runtime, so the first
+# load in a process costs what later ones do (module imports are not load work).
+import numpy.ma  # noqa: E402,F401
+from .. import kinematics, masks, mirror  # noqa: E402,F401
+from ..compile import inline_rig  # noqa: E402,F401
 
 PARAM_TYPES = ("float", "int", "bool")
 
