@@ -129,3 +129,44 @@ def test_run_transcripts_in_the_docs_are_what_run_prints(doc, capsys, monkeypatc
         for line in shown:
             if _WALL not in line:
                 assert line in printed, f"docs/{doc}: {' '.join(argv)}"
+
+
+def test_nested_state_is_reported_where_live_only_through_is_live():
+    """docs/api.md: a nested machine that is not live keeps reporting its last state;
+    `is_live` says where it runs."""
+    crowd = graphrt.load(GRAPHS / "character.yaml").instantiate(3)
+    crowd.send("JUMP_PRESS", where=[1])
+    crowd.update(1 / 60)
+    np.testing.assert_array_equal(crowd.state("main"), ["ground", "air/takeoff", "ground"])
+    np.testing.assert_array_equal(crowd.is_live("main/air"), [False, True, False])
+    assert crowd.state("main/air")[1] == "takeoff"
+
+
+@pytest.mark.xfail(strict=True, reason="issue 4: the ground height function is only reachable through "
+                                       "mover.MoverConfig, not the instance set (REVIEW-R2.md, for the lead)")
+def test_instance_set_takes_a_ground_height_function():
+    crowd = graphrt.load(GRAPHS / "locomotion.yaml").instantiate(2)
+    crowd.set("speed", 1.4)
+    crowd.set_ground(lambda x, z: 0.5 + 0.1 * z)
+    for _ in range(60):
+        frame = crowd.update(1 / 60)
+    pos = frame.mover[:, :3, 3]
+    assert pos[0, 2] > 0.5
+    np.testing.assert_allclose(pos[:, 1], 0.5 + 0.1 * pos[:, 2])
+
+
+def test_bvh_walk_world_root_path_is_the_capture_at_every_frame():
+    """Issue 4, Must show: mover ∘ in-place root = the captured root, through the runtime."""
+    from conftest import SHARED_DATA, shared_file
+    raw = graphrt.load_clip(shared_file("bvh/cmu_12_01_walk.bvh"), scale=0.056444)
+    crowd = graphrt.load(ROOT / "tests" / "data" / "bvh_walk.yaml", roots=[SHARED_DATA]).instantiate(1)
+    dt = 1 / 60
+    k = np.arange(1, int(raw.duration / dt) + 1)
+    worlds = []
+    for _ in k:
+        frame = crowd.update(dt)
+        worlds.append(frame.mover[0] @ np.r_[frame.pose.floats[0, :3], 1.0])
+    src = raw.evaluate(raw.start + k * dt).floats[:, :3]
+    src[:, [0, 2]] -= raw.evaluate(np.array([raw.start])).floats[0, [0, 2]]
+    assert np.ptp(src[:, 2]) > 2.0
+    np.testing.assert_allclose(np.array(worlds)[:, :3], src, atol=1e-3)
