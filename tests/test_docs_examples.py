@@ -35,3 +35,18 @@ def test_format_whole_document_example_validates_strictly(tmp_path):
     path.write_text(block_after("format.md", "## A whole document", "yaml"), encoding="utf-8")
     result = validate_file(path)
     assert [d.format() for d in result.diagnostics] == []
+
+
+def test_poses_rigs_clips_bvh_gltf_example_runs():
+    """docs/poses-rigs-clips.md's BVH/glTF snippet runs on the real files, and its
+    glTF clip is in the rig's layout, so skinning it works as the comment says."""
+    from conftest import shared_file
+
+    walk, fox = shared_file("bvh/cmu_12_01_walk.bvh"), shared_file("gltf/Fox.glb")
+    code = block_after("poses-rigs-clips.md", "## BVH and glTF", "python")
+    code = code.replace('"walk.bvh"', repr(str(walk))).replace('"Fox.glb"', repr(str(fox)))
+    scope: dict = {}
+    exec(compile(code, "poses-rigs-clips.md", "exec"), scope)
+    assert scope["verts"].shape == (2, 1728, 3)
+    assert scope["run"].name == "Run"
+    assert len(scope["qrig"].quat_names) == len(scope["rig"].joints) - 7   # End Sites have no slot
