@@ -170,3 +170,27 @@ def test_bvh_walk_world_root_path_is_the_capture_at_every_frame():
     src[:, [0, 2]] -= raw.evaluate(np.array([raw.start])).floats[0, [0, 2]]
     assert np.ptp(src[:, 2]) > 2.0
     np.testing.assert_allclose(np.array(worlds)[:, :3], src, atol=1e-3)
+
+
+def _stopped_output(tmp_path: Path, output: str) -> np.ndarray:
+    text = f"""\
+graphrt: 1
+name: stopped_{output}
+rig: {DATA / 'tiny.skel'}
+clips:
+  odd29: {{source: {DATA / 'clips/odd29.anim'}}}
+nodes:
+  s: {{type: clip, clip: odd29, end: stop}}
+  both: {{type: dissolve, a: s, b: s, t: 0.5}}
+output: {output}
+"""
+    crowd = _load(tmp_path, text).instantiate(1)
+    return np.array([crowd.update(0.1).pose.floats[0, 0] for _ in range(5)])
+
+
+@pytest.mark.xfail(strict=True, reason="a stopped player as the graph output holds its last frame, while "
+                                       "dissolve(s, s) of it gives the rest pose (REVIEW-R2.md, for the lead)")
+def test_a_stopped_output_is_the_same_alone_and_dissolved_with_itself(tmp_path):
+    alone, dissolved = _stopped_output(tmp_path, "s"), _stopped_output(tmp_path, "both")
+    np.testing.assert_allclose(dissolved[:2], [80.1, 80.2])       # playing: the clip
+    np.testing.assert_allclose(alone, dissolved)                    # stopped (0.29 s): the same pose
