@@ -194,3 +194,12 @@ def test_a_stopped_output_is_the_same_alone_and_dissolved_with_itself(tmp_path):
     alone, dissolved = _stopped_output(tmp_path, "s"), _stopped_output(tmp_path, "both")
     np.testing.assert_allclose(dissolved[:2], [80.1, 80.2])       # playing: the clip
     np.testing.assert_allclose(alone, dissolved)                    # stopped (0.29 s): the same pose
+
+
+def test_a_zero_length_run_keeps_the_npz_shapes(tmp_path):
+    out = tmp_path / "z.npz"
+    assert main(["run", str(GRAPHS / "complex_jump.yaml"), "--duration", "0", "--count", "2",
+                 "--out", str(out)]) == 0
+    d = np.load(out, allow_pickle=False)
+    assert d["floats"].shape[:2] == (0, 2)
+    assert d["state/main"].shape == (0, 2) and d["state/main"].dtype.kind == "U"

@@ -216,8 +216,8 @@ def _live_states(crowd, m) -> np.ndarray:
 
 def _state_array(rec: _Recording, path: str) -> np.ndarray:
     rows = rec.states[path]
-    if not rows:
-        return np.zeros((0, 0), dtype="<U1")
+    if not rows:        # a zero-length run still has the (F, count) shape
+        return np.zeros((0, rec.floats.shape[1]), dtype="<U1")
     return np.array(rows, dtype=str)
 
 
