@@ -208,6 +208,10 @@ class Rig:
     def skin(self, pose: "Pose", skin: "Skin") -> np.ndarray:
         """(B, V, 3) skinned vertex positions of `skin` posed by `pose` (linear blend skinning)."""
         from .skinning import skin_vertices
+        if len(skin.bind_matrices) != len(self.joints):  # say it in the user's terms, before FK
+            name = f"skin {skin.source!r}" if skin.source else "the skin"
+            raise ValueError(f"{name} binds {len(skin.bind_matrices)} joints but rig {self.name!r} has "
+                             f"{len(self.joints)}: is this the skin of this rig?")
         return skin_vertices(self.forward_kinematics(pose), skin)
 
     # -- limits ----------------------------------------------------------------------------

@@ -167,3 +167,15 @@ def test_pose_of_another_layout_is_a_clear_error():
 def test_repr_is_a_summary_not_every_channel():
     rig = euler_arm()
     assert repr(rig) == "Rig('arm': 3 joints, 9 floats, 0 quats, mirror symmetric_frames)"
+
+
+def test_skin_of_another_rig_is_a_clear_error():
+    """A skin whose bind matrices do not match the rig's joints names both counts."""
+    from graphrt.skinning import Skin
+
+    rig = euler_arm()
+    eye = np.tile(np.eye(4), (2, 1, 1))
+    skin = Skin(np.zeros((1, 3)), np.zeros((1, 3)), np.zeros((1, 1), int), np.ones((1, 1)),
+                np.zeros((0, 3), int), eye, source="two.skin")
+    with pytest.raises(ValueError, match=r"skin 'two.skin' binds 2 joints but rig 'arm' has 3"):
+        rig.skin(rig.rest_pose(1), skin)
