@@ -203,3 +203,17 @@ def test_a_zero_length_run_keeps_the_npz_shapes(tmp_path):
     d = np.load(out, allow_pickle=False)
     assert d["floats"].shape[:2] == (0, 2)
     assert d["state/main"].shape == (0, 2) and d["state/main"].dtype.kind == "U"
+
+
+@pytest.mark.parametrize("option, code", [
+    (["--set", "nope=1"], 1),             # unknown parameter: was a traceback
+    (["--event", "1:NOPE"], 1),           # unknown event: was a traceback
+    (["--set", "aim_yaw=200"], 1),        # out of range: an input problem, as for `graphrt run`
+    (["--event", "x:NOPE"], 2),           # malformed: usage
+])
+def test_plot_of_a_run_reports_bad_parameters_and_events(option, code, tmp_path, capsys):
+    argv = ["plot", str(GRAPHS / "aim_blendspace.yaml"), "--duration", "0.1", "-o", str(tmp_path / "x.png")]
+    assert main(argv + option) == code
+    err = capsys.readouterr().err
+    assert "Traceback" not in err and ("nope" in err.lower() or "aim_yaw" in err)
+    assert not (tmp_path / "x.png").exists()

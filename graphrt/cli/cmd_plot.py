@@ -68,8 +68,27 @@ def _parse_events(items: list[str]) -> list[tuple[float, str]]:
         time, sep, name = item.partition(":")
         if not sep or not name:
             raise ValueError(f"--event expects TIME:NAME, got {item!r}")
-        out.append((float(time), name.strip()))
+        try:
+            out.append((float(time), name.strip()))
+        except ValueError:
+            raise ValueError(f"--event expects TIME:NAME with TIME in seconds, got {item!r}") from None
     return out
+
+
+class _InputProblem(Exception):
+    """An unknown parameter or event, or a value the parameter refuses: a problem in the
+    input (exit 1), as for `graphrt run`."""
+
+
+def _check_run_inputs(graph, sets: dict, events: list) -> None:
+    crowd = graph.instantiate(1)
+    try:
+        for name, value in sets.items():
+            crowd.set(name, value)
+        for _, name in events:
+            graph.event_id(name)
+    except (KeyError, ValueError, TypeError) as exc:
+        raise _InputProblem(str(exc.args[0]) if exc.args else str(exc)) from None
 
 
 def run(args: argparse.Namespace) -> int:
@@ -94,6 +113,9 @@ def run(args: argparse.Namespace) -> int:
             _plot_graph(args, source, out, sets, events, views)
         else:
             _plot_clip(args, source, out, views)
+    except _InputProblem as exc:
+        print(f"graphrt plot: {exc}", file=sys.stderr)
+        return 1
     except ValueError as exc:
         print(f"graphrt: error: {exc}", file=sys.stderr)
         return 2
@@ -133,13 +155,15 @@ def _plot_clip(args: argparse.Namespace, source: Path, out: Path, views: tuple[s
 def _plot_graph(args: argparse.Namespace, source: Path, out: Path, sets: dict, events: list,
                 views: tuple[str, ...]) -> None:
     import graphrt
-    from graphrt.viz.plot import plot_run
+    from graphrt.viz.plot import plot_record, record_run
 
     duration = 3.0 if args.duration is None else args.duration
+    graph = graphrt.load(source, roots=args.root)
+    _check_run_inputs(graph, sets, events)
     if not args.pose:
-        plot_run(source, out, duration=duration, fps=args.fps, sets=sets, events=events, roots=args.root)
+        rec = record_run(graph, duration=duration, fps=args.fps, sets=sets, events=events)
+        plot_record(rec, out, title=f"{source.name}: {duration:g} s at {args.fps:g} fps")
         return
     from graphrt.viz.pose import run_frames
-    graph = graphrt.load(source, roots=args.root)
     run_frames(graph, out, duration=duration, fps=args.fps, sets=sets, events=events, frames=args.frames,
                views=views)
