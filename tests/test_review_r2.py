@@ -217,3 +217,32 @@ def test_plot_of_a_run_reports_bad_parameters_and_events(option, code, tmp_path,
     err = capsys.readouterr().err
     assert "Traceback" not in err and ("nope" in err.lower() or "aim_yaw" in err)
     assert not (tmp_path / "x.png").exists()
+
+
+def test_a_cut_clip_plays_its_source_range_and_cycles_as_a_whole(tmp_path):
+    """DESIGN: `range: [a, b]` plays source times a…b; cuts cycle over their duration.
+    ramp2.anim: root.tx = 10 + source time."""
+    text = f"""\
+graphrt: 1
+name: cut
+rig: {DATA / 'tiny.skel'}
+clips:
+  mid: {{source: {DATA / 'clips/ramp2.anim'}, range: [0.5, 1.5]}}
+nodes:
+  loop: {{type: clip, clip: mid}}
+  main: {{type: state_machine, machine: m}}
+  both: {{type: dissolve, a: loop, b: main, t: "lerp(0.0, 0, 1)"}}
+output: both
+machines:
+  m:
+    initial: a
+    states:
+      a: {{clip: mid, end: event}}
+      b: {{clip: mid, final: true}}
+    transitions:
+      - {{from: a, on: END, to: b}}
+"""
+    crowd = _load(tmp_path, text).instantiate(1)
+    tx = [crowd.update(0.25).pose.floats[0, 0] for _ in range(6)]
+    np.testing.assert_allclose(tx, [10.75, 11.0, 11.25, 10.5, 10.75, 11.0])
+    assert [(r["from"], r["to"], r["time"]) for r in crowd.trace().records()] == [("a", "b", 1.0)]
