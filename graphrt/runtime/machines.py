@@ -119,11 +119,13 @@ def start_conditions(st: RuntimeState) -> None:
     for mid in st.graph.delivery.by_depth:
         rows = st.machine_live_rows(mid)
         if rows.size:
-            check_conditions(st, mid, rows, np.zeros(rows.shape[0]))
+            check_conditions(st, mid, rows, st.zeros if rows is st.all_idx else np.zeros(rows.shape[0]))
 
 
 def process_events(st: RuntimeState) -> None:
     log = st.log
+    if log.size == 0:
+        return
     for _ in range(_MAX_ROUNDS):
         pend = np.flatnonzero(log.col("status") == PENDING)
         if pend.size == 0:
@@ -172,7 +174,9 @@ def end_of_update(st: RuntimeState) -> None:
             st.fade_el[mc.index, fading] += dt
             over = fading & (st.fade_el[mc.index] >= st.fade_dur[mc.index])
             src[over] = NO_SOURCE
-        st.snapshots[mc.index].release(src == SNAPSHOT)
+        pool = st.snapshots[mc.index]
+        if pool.in_use:
+            pool.release(src == SNAPSHOT)
     log = st.log
     if log.size:
         ok = (log.col("status") != DROPPED) & (log.col("event") >= 0) & (log.col("tree") <= 0)

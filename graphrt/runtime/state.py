@@ -156,10 +156,11 @@ class RuntimeState:
         return ok
 
     def machine_live_rows(self, mid: int) -> np.ndarray:
-        """Instance ids for which machine `mid` is live."""
+        """Instance ids for which machine `mid` is live (`all_idx` itself when every
+        instance: callers must not write into it)."""
         anc = self.graph.machines[mid].ancestors
         if not anc:
-            return np.arange(self.count)
+            return self.all_idx
         ok = np.ones(self.count, dtype=bool)
         for a, s in anc:
             ok &= self.cur[a] == s
@@ -176,6 +177,7 @@ class SnapshotPool:
         self.owner = np.zeros(0, dtype=np.int64)            # pool row -> instance, -1 free
         self.floats = np.zeros((0, num_floats), dtype=dtype)
         self.quats = np.zeros((0, num_quats, 4), dtype=dtype)
+        self.in_use = 0                                      # pool rows owned (release is free at 0)
 
     def store(self, inst: np.ndarray, floats: np.ndarray, quats: np.ndarray) -> None:
         """Freeze `floats`/`quats` as the snapshots of the (distinct) instances `inst`."""
@@ -192,6 +194,7 @@ class SnapshotPool:
                 self.quats = np.concatenate([self.quats, np.zeros((grow,) + self.quats.shape[1:], self.quats.dtype)])
                 free = np.flatnonzero(self.owner < 0)
             take = free[:k]
+            self.in_use += k
             slots[need] = take
             self.owner[take] = inst[need]
             self.slot[inst[need]] = take
@@ -204,16 +207,18 @@ class SnapshotPool:
 
     def release(self, keep: np.ndarray) -> None:
         """Free the rows of instances where `keep` (n,) bool is False."""
-        used = np.flatnonzero(self.owner >= 0)
-        if used.size == 0:
+        if self.in_use == 0:
             return
+        used = np.flatnonzero(self.owner >= 0)
         gone = used[~keep[self.owner[used]]]
         self.slot[self.owner[gone]] = -1
         self.owner[gone] = -1
+        self.in_use -= int(gone.size)
 
     def copy(self) -> "SnapshotPool":
         out = SnapshotPool.__new__(SnapshotPool)
         out.slot, out.owner = self.slot.copy(), self.owner.copy()
+        out.in_use = self.in_use
         out.floats, out.quats = self.floats.copy(), self.quats.copy()
         return out
 
