@@ -246,3 +246,9 @@ machines:
     tx = [crowd.update(0.25).pose.floats[0, 0] for _ in range(6)]
     np.testing.assert_allclose(tx, [10.75, 11.0, 11.25, 10.5, 10.75, 11.0])
     assert [(r["from"], r["to"], r["time"]) for r in crowd.trace().records()] == [("a", "b", 1.0)]
+
+
+def test_running_a_text_form_machine_points_to_convert(capsys):
+    assert main(["run", str(GRAPHS / "complex_jump.txt")]) == 1
+    err = capsys.readouterr().err
+    assert "not-a-mapping" in err and "graphrt convert" in err

@@ -98,6 +98,10 @@ def run(args: argparse.Namespace) -> int:
     except GraphrtError as err:
         for d in err.errors:
             print(d.format(), file=sys.stderr)
+        if Path(args.graph).suffix.lower() == ".txt":
+            print(f"graphrt run: a .txt file is the lecture's text form of a machine: "
+                  f"`graphrt convert {args.graph} --rig FILE --clips DIR -o GRAPH.yaml` makes a graph of it",
+                  file=sys.stderr)
         return 1
     crowd = graph.instantiate(args.count)
     try:
