@@ -144,6 +144,23 @@ def test_duplicate_keys(tmp_path):
     assert (diag.line, diag.column) == (1, 16)
 
 
+def test_merge_keys_are_named_in_the_error(tmp_path):
+    """`<<: *base` (YAML 1.1 merge) is not read; the error says so instead of leaving the
+    user to wonder why 'type' is missing from a node that merged it in."""
+    text = ("graphrt: 1\nclips:\n  walk: {source: walk.anim}\nnodes:\n"
+            "  p: &base {type: clip, clip: walk}\n  q:\n    <<: *base\n    rate: 2\noutput: q\n")
+    diag = single(read_file(tmp_path, "merge.yaml", text), "missing-key")
+    assert (diag.line, diag.column) == (7, 5) and "merge key" in diag.hint
+    text = ("graphrt: 1\nclips:\n  walk: &c {source: walk.anim}\n  run: {<<: *c, source: run.anim}\n"
+            "nodes:\n  p: {type: clip, clip: run}\noutput: p\n")
+    diag = single(read_file(tmp_path, "merge2.yaml", text), "unknown-key")
+    assert (diag.line, diag.column) == (4, 9) and "merge key" in diag.hint
+    text = text.replace(", source: run.anim", "")
+    result = read_file(tmp_path, "merge3.yaml", text)
+    assert [(d.code, "merge key" in (d.hint or "")) for d in result.diagnostics] == [
+        ("missing-key", True), ("unknown-key", True)]
+
+
 def test_wrong_types_everywhere(tmp_path):
     text = """\
 graphrt: 1

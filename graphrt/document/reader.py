@@ -409,6 +409,13 @@ def _diagnose_union(union_path: tuple, items: list[_Located], data: Any, marks: 
                        file=file, line=mark.line, column=mark.column, path=union_path)]
 
 
+# YAML 1.1's merge key: the 1.2 core schema the format uses reads it as the plain key "<<",
+# so a node written as `{<<: *base, clip: walk}` lacks the keys the user meant to merge in.
+MERGE_KEY = "<<"
+MERGE_HINT = ("`<<:` is a YAML 1.1 merge key, which the format's YAML (the 1.2 core schema) does not "
+              "have: write the keys out, or alias a whole value (`b: *player`)")
+
+
 def _diagnose(item: _Located, data: Any, marks: Marks, file: str | None) -> Diagnostic:
     err, path = item.error, item.path
     kind = err["type"]
@@ -417,6 +424,8 @@ def _diagnose(item: _Located, data: Any, marks: Marks, file: str | None) -> Diag
         mark = marks.locate(path, key=True)
         allowed = _allowed_keys(item.model)
         hint = _did_you_mean(str(key), allowed) or _other_node_types(str(key), item.model)
+        if key == MERGE_KEY:
+            hint = MERGE_HINT
         if hint is None and allowed:
             hint = "allowed keys: " + ", ".join(allowed)
         return Diagnostic("unknown-key", f"unknown key {key!r} in {_subject(path[:-1], item.model)}", file=file,
@@ -424,8 +433,10 @@ def _diagnose(item: _Located, data: Any, marks: Marks, file: str | None) -> Diag
     if kind == "missing":
         key = path[-1]
         mark = marks.locate(path[:-1])
+        merged = isinstance(err.get("input"), dict) and MERGE_KEY in err["input"]
         return Diagnostic("missing-key", f"missing key {key!r} in {_subject(path[:-1], item.model)}",
-                          file=file, line=mark.line, column=mark.column, path=path[:-1])
+                          file=file, line=mark.line, column=mark.column, path=path[:-1],
+                          hint=MERGE_HINT if merged else None)
     if kind in ("union_tag_not_found", "union_tag_invalid") and not isinstance(err.get("input"), dict):
         mark = marks.locate(path)
         return Diagnostic("wrong-type", f"{_last_key(path)}expected a mapping (a node: "
@@ -433,9 +444,10 @@ def _diagnose(item: _Located, data: Any, marks: Marks, file: str | None) -> Diag
                           file=file, line=mark.line, column=mark.column, path=path)
     if kind == "union_tag_not_found":
         mark = marks.locate(path)
+        merged = isinstance(err.get("input"), dict) and MERGE_KEY in err["input"]
         return Diagnostic("missing-key", f"missing key 'type' in {_subject(path, None, 'node')}",
                           file=file, line=mark.line, column=mark.column, path=path,
-                          hint="node types: " + ", ".join(NODE_TYPES))
+                          hint=MERGE_HINT if merged else "node types: " + ", ".join(NODE_TYPES))
     if kind == "union_tag_invalid":
         tag = str(err.get("ctx", {}).get("tag", ""))
         given = tag[len(NODE_TAG_PREFIX):] if tag.startswith(NODE_TAG_PREFIX) else tag
