@@ -101,3 +101,24 @@ def test_bench_usage_error():
     out = subprocess.run([sys.executable, "-m", "graphrt.cli.main", "bench", "--count", "0"], capture_output=True,
                          text=True, cwd=ROOT)
     assert out.returncode == 2
+
+
+def test_root_chunks_give_identical_frames(graph, monkeypatch):
+    """The root scope evaluated in chunks (graphrt.runtime.evaluate.ROOT_CHUNK) gives the
+    same poses, bit for bit, as one pass over the batch."""
+    import graphrt.runtime.evaluate as evaluate
+    n, frames = 150, 30
+    results = []
+    for chunk in (10_000, 64):
+        monkeypatch.setattr(evaluate, "ROOT_CHUNK", chunk)
+        crowd = graph.instantiate(n)
+        host = CrowdHost(crowd, Workload.build(n, frames, seed=9, jump_rate=0.02))
+        for k in range(frames):
+            host.apply(k)
+            frame = crowd.update(measure.DT)
+        results.append((frame.pose.floats.copy(), frame.pose.quats.copy(), frame.mover.copy(),
+                        crowd.state(measure.MACHINE)))
+    (f0, q0, m0, s0), (f1, q1, m1, s1) = results
+    assert len(set(s0)) > 1
+    assert np.array_equal(f0, f1) and np.array_equal(q0, q1) and np.array_equal(m0, m1)
+    assert list(s0) == list(s1)

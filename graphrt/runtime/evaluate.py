@@ -35,7 +35,32 @@ from .schedule import MachineOp, PlayerOp, PoseOp
 from .state import NO_SOURCE, SNAPSHOT, Env, RuntimeState, values
 
 
+ROOT_CHUNK = 2048
+"""The root scope is evaluated in chunks of at most this many instances. Every op is
+row-wise, so chunks give the same result bit for bit; each chunk's arrays (a pose of
+2,048 × 64 quaternions is 2 MB in float32) stay in the caches, which measured about a
+fifth faster at N = 10,000 than one pass over the whole batch, while the Python cost per
+chunk stays small against the arithmetic (docs/performance.md)."""
+
+
 def evaluate_scope(st: RuntimeState, scope_id: int, rows: np.ndarray) -> tuple[Pose, np.ndarray]:
+    """The output pose (len(rows) rows) and weight of scope `scope_id` for `rows`."""
+    n = rows.shape[0]
+    if scope_id != 0 or n <= ROOT_CHUNK:
+        return _evaluate_scope(st, scope_id, rows)
+    out: Pose | None = None
+    weight = np.empty(n)
+    for a in range(0, n, ROOT_CHUNK):
+        b = min(a + ROOT_CHUNK, n)
+        pose, w = _evaluate_scope(st, scope_id, rows[a:b])
+        if out is None:
+            out = Pose(np.empty((n,) + pose.floats.shape[1:], pose.floats.dtype),
+                       np.empty((n,) + pose.quats.shape[1:], pose.quats.dtype))
+        out.floats[a:b], out.quats[a:b], weight[a:b] = pose.floats, pose.quats, w
+    return out, weight
+
+
+def _evaluate_scope(st: RuntimeState, scope_id: int, rows: np.ndarray) -> tuple[Pose, np.ndarray]:
     g = st.graph
     scope = g.scopes[scope_id]
     ops = scope.ops
