@@ -321,6 +321,17 @@ def test_parameter_names_must_be_identifiers():
     assert diag.line == 3 and "not a valid name" in diag.message
 
 
+def test_a_bool_parameter_takes_no_range():
+    """`min`/`max` on a bool would be ignored; it is an error at the key instead."""
+    line = "  armed: {type: bool, default: false, max: 1}"
+    result = read(f"graphrt: 1\nparameters:\n{line}\nnodes: {{n: {{type: pose, rest: true}}}}\noutput: n\n")
+    diag = only(result, "conflicting-keys")
+    assert (diag.line, diag.column) == (3, col(line, "max"))
+    assert "`max`: a range is for float and int parameters" in diag.message and "'armed'" in diag.message
+    assert read("graphrt: 1\nparameters:\n  n: {type: int, min: 0, max: 3}\n"
+                "nodes: {n: {type: pose, rest: true}}\noutput: n\n").ok
+
+
 def test_inline_rig_and_rig_file_forms():
     result = read("""\
         graphrt: 1

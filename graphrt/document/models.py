@@ -245,6 +245,16 @@ class ParameterSpec(Spec):
     max: float | None = _field("Highest allowed value (numbers only).", None)
     description: str | None = _field("What the parameter means, for people.", None)
 
+    @model_validator(mode="after")
+    def _range_only_for_numbers(self) -> "ParameterSpec":
+        # A range on a bool would be silently ignored; say so where it is written.
+        given = tuple(k for k in ("min", "max") if getattr(self, k) is not None)
+        if self.type == "bool" and given:
+            raise PydanticCustomError(
+                "exclusive_keys", "{given}: a range is for float and int parameters, not `type: bool`,",
+                {"given": " and ".join(f"`{k}`" for k in given), "keys": ("type",) + given})
+        return self
+
 
 # -- nodes -------------------------------------------------------------------------------
 
