@@ -131,11 +131,8 @@ def _advance_block(st: RuntimeState, block: LoopBlock, rows: np.ndarray, start: 
     key = P if every else (P, rows)
     if rates is None:
         rates = block.rates
-    if st.p_done[key].any():      # never for looping players; kept exact all the same
-        full = np.broadcast_to(rates, (rates.shape[0], rows.shape[0]))
-        for k, pid in enumerate(np.arange(st.p_time.shape[0])[P]):
-            _advance_player(st, int(pid), rows, start, np.zeros(rows.shape[0], dtype=bool), full[k].copy())
-        return
+    # A looping player is never stopped (p_done stays False: only end mode stop sets it),
+    # so nothing is frozen and p_done needs no update.
     d = block.durations
     raw = st.p_time[key] + rates * (st.dt - start)
     n = np.floor(raw * block.inverse)

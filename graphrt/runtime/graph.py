@@ -80,7 +80,10 @@ class BoundClip:
 
     def sample(self, local_times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(floats (n, M), quats (n, Q, 4)) at local times (n,)."""
-        pose = self.clip.evaluate(self.clip.start + np.asarray(local_times, dtype=np.float64), dtype=self.dtype)
+        t = np.asarray(local_times, dtype=np.float64)
+        if self.clip.start != 0.0:      # (adding 0.0 would only copy)
+            t = self.clip.start + t
+        pose = self.clip.evaluate(t, dtype=self.dtype)
         return pose.floats, pose.quats
 
 
