@@ -252,3 +252,22 @@ def test_running_a_text_form_machine_points_to_convert(capsys):
     assert main(["run", str(GRAPHS / "complex_jump.txt")]) == 1
     err = capsys.readouterr().err
     assert "not-a-mapping" in err and "graphrt convert" in err
+
+
+def test_clip_events_and_markers_in_one_long_looping_update(tmp_path):
+    """Issue 4: clip markers and clip `events:` are sent when crossed, across loop wraps,
+    several in one long frame, each once, in time order (odd37 loops every 0.37 s)."""
+    text = f"""\
+graphrt: 1
+name: clip_events
+rig: {DATA / 'tiny.skel'}
+clips:
+  odd37: {{source: {DATA / 'clips/odd37.anim'}, markers: {{m: [0.1]}}, events: {{ping: [0.05, 0.3]}}}}
+nodes:
+  p: {{type: clip, clip: odd37}}
+output: p
+"""
+    frame = _load(tmp_path, text).instantiate(2).update(1.0)
+    rows = frame.events.for_instance(1)
+    assert list(rows.names) == ["ping", "m", "ping", "ping", "m", "ping", "ping", "m"]
+    np.testing.assert_allclose(rows.time, [0.05, 0.1, 0.3, 0.42, 0.47, 0.67, 0.79, 0.84])
