@@ -105,7 +105,7 @@ class Clip:
         return self.end - self.start
 
     # -- evaluation --------------------------------------------------------------------
-    def evaluate(self, times, dtype=DEFAULT_DTYPE) -> Pose:
+    def evaluate(self, times, dtype=DEFAULT_DTYPE, out: Pose | None = None) -> Pose:
         """The clip's pose at each of `times` (seconds, source time; a scalar or (T,)):
         a `Pose` with batch axis T in this clip's layout.
 
@@ -115,12 +115,18 @@ class Clip:
         curves are float64; sampled (LINEAR/STEP/CUBICSPLINE) tracks compute in `dtype`
         from key tables stored in `dtype`, so float32 poses cost float32 arithmetic.
         The packs behind this are built on the first call per dtype and cached.
+        `out` (a Pose of len(times) rows in `dtype`) receives the result instead of new
+        arrays: a caller that samples every frame reuses its buffers.
         """
         dtype = np.dtype(dtype)
         plan = self._plan(dtype)
         t = np.asarray(times, dtype=np.float64).reshape(-1)
         if self.wrap == "cycle":
             t = self.wrap_times(t)
+        if out is not None and out.floats.dtype == dtype == plan.dtype and out.quats.dtype == dtype:
+            plan.sample_floats(t, out.floats)
+            plan.sample_quats(t, out.quats)
+            return out
         floats = plan.sample_floats(t)
         quats = plan.sample_quats(t)
         if floats.dtype != dtype:
@@ -291,10 +297,14 @@ class _SamplingPlan:
                                       and bool(np.all(q_cols == np.arange(n)))),
         )
 
-    def sample_floats(self, t: np.ndarray) -> np.ndarray:
+    def sample_floats(self, t: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
         if self.hermite_is_all:
-            return self.hermite.sample(t)
-        out = np.empty((t.shape[0], self.num_floats), dtype=self.dtype)
+            if out is None:
+                return self.hermite.sample(t)
+            out[...] = self.hermite.sample(t)
+            return out
+        if out is None:
+            out = np.empty((t.shape[0], self.num_floats), dtype=self.dtype)
         out[:] = self.rest_floats
         if self.hermite is not None:
             out[:, self.hermite_cols] = self.hermite.sample(t)
@@ -302,10 +312,11 @@ class _SamplingPlan:
             out[:, self.sampled_cols] = self.sampled.sample(t)
         return out
 
-    def sample_quats(self, t: np.ndarray) -> np.ndarray:
+    def sample_quats(self, t: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
         if self.quats_whole:       # every slot tracked, in order: the pack writes the result
-            return self.quat_pack.sample(t)
-        out = np.empty((t.shape[0],) + self.rest_quats.shape, dtype=self.dtype)
+            return self.quat_pack.sample(t, out=out)
+        if out is None:
+            out = np.empty((t.shape[0],) + self.rest_quats.shape, dtype=self.dtype)
         out[:] = self.rest_quats
         if self.quat_pack is not None:
             out[:, self.quat_cols] = self.quat_pack.sample(t)

@@ -46,8 +46,13 @@ chunk stays small against the arithmetic (docs/performance.md)."""
 def evaluate_scope(st: RuntimeState, scope_id: int, rows: np.ndarray) -> tuple[Pose, np.ndarray]:
     """The output pose (len(rows) rows) and weight of scope `scope_id` for `rows`."""
     n = rows.shape[0]
-    if scope_id != 0 or n <= ROOT_CHUNK:
+    if scope_id != 0:
         return _evaluate_scope(st, scope_id, rows)
+    if n <= ROOT_CHUNK:
+        pose, w = _evaluate_scope(st, scope_id, rows)
+        if isinstance(st.graph.scopes[0].ops[st.graph.scopes[0].output], (PlayerOp, MachineOp)):
+            pose = Pose(pose.floats.copy(), pose.quats.copy())   # may be a reused buffer
+        return pose, w
     out: Pose | None = None
     weight = np.empty(n)
     for a in range(0, n, ROOT_CHUNK):
@@ -169,6 +174,20 @@ def _take(pose: Pose, w: np.ndarray, sub):
     return Pose(pose.floats[sub], pose.quats[sub]), w[sub]
 
 
+def _buffer(st: RuntimeState, key: tuple, n: int, fshape: tuple, qshape: tuple, dtype) -> Pose:
+    """The first `n` rows of a pose buffer kept in the runtime state under `key`
+    (capacity the instance count; zeros when new). Frame scratch, not state: never
+    snapshotted, contents only meaningful until the op's consumers have run."""
+    buffers = st.__dict__.setdefault("_scatter_buffers", {})
+    held = buffers.get(key)
+    if (held is None or held[0].shape[0] < n or held[0].shape[1:] != fshape or held[1].shape[1:] != qshape
+            or held[0].dtype != dtype or held[1].dtype != dtype):
+        cap = max(n, min(st.count, ROOT_CHUNK))   # every scope sees at most a chunk of rows
+        held = (np.zeros((cap,) + fshape, dtype=dtype), np.zeros((cap,) + qshape, dtype=dtype))
+        buffers[key] = held
+    return Pose(held[0][:n], held[1][:n])
+
+
 def _scatter(st: RuntimeState, key: tuple[int, int], pose: Pose, w: np.ndarray, sub: np.ndarray, n: int):
     """A full-batch pose with `pose` in rows `sub`, weight 0 elsewhere.
 
@@ -179,15 +198,10 @@ def _scatter(st: RuntimeState, key: tuple[int, int], pose: Pose, w: np.ndarray, 
     every frame cost more in page faults than the copy itself (docs/performance.md).
     A scope is evaluated at most once per update, so a buffer is never in use twice.
     """
-    buffers = st.__dict__.setdefault("_scatter_buffers", {})
-    held = buffers.get(key)
-    fshape, qshape = pose.floats.shape[1:], pose.quats.shape[1:]
-    if (held is None or held[0].shape[0] < n or held[0].shape[1:] != fshape or held[1].shape[1:] != qshape
-            or held[0].dtype != pose.floats.dtype or held[1].dtype != pose.quats.dtype):
-        cap = max(n, st.count)
-        held = (np.zeros((cap,) + fshape, dtype=pose.floats.dtype), np.zeros((cap,) + qshape, dtype=pose.quats.dtype))
-        buffers[key] = held
-    floats, quats = held[0][:n], held[1][:n]
+    if pose.floats.dtype != pose.quats.dtype:   # pragma: no cover - poses are one dtype
+        raise AssertionError("pose floats and quats differ in dtype")
+    full = _buffer(st, key, n, pose.floats.shape[1:], pose.quats.shape[1:], pose.floats.dtype)
+    floats, quats = full.floats, full.quats
     floats[sub] = pose.floats
     quats[sub] = pose.quats
     wf = np.zeros(n)
@@ -264,7 +278,12 @@ def sample_player(st: RuntimeState, pid: int, rows: np.ndarray) -> tuple[Pose, n
     t = st.p_time[pid, rows]
     if clip.clip.wrap != "cycle" and p.end == "loop":
         t = st.p_loops[pid, rows] * clip.duration + t
-    floats, quats = clip.sample(t)
+    # Into this player's buffer, kept across frames (a player is sampled once per
+    # scope evaluation; the root output is copied before it leaves, `evaluate_scope`).
+    m = rows.shape[0]
+    buf = _buffer(st, ("player", pid), m, (g.layout.num_floats,), (g.layout.num_quats, 4), st.dtype)
+    pose = clip.clip.evaluate(clip.clip.start + t, dtype=st.dtype, out=buf)
+    floats, quats = pose.floats, pose.quats
     delta = st.p_delta.get(pid)
     if delta is not None:
         # Root motion: the mover channels carry this update's change, blended like the pose.
