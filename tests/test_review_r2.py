@@ -271,3 +271,19 @@ output: p
     rows = frame.events.for_instance(1)
     assert list(rows.names) == ["ping", "m", "ping", "ping", "m", "ping", "ping", "m"]
     np.testing.assert_allclose(rows.time, [0.05, 0.1, 0.3, 0.42, 0.47, 0.67, 0.79, 0.84])
+
+
+@pytest.mark.parametrize("name", ["walk_run.yaml", "upper_lower.yaml", "character.yaml"])
+def test_a_frame_keeps_its_arrays_after_the_next_update(name):
+    """docs/api.md: "A Frame's arrays are new every update: keep them as long as you like"
+    — a guard for the buffer reuse of the performance work."""
+    crowd = graphrt.load(GRAPHS / name).instantiate(3)
+    first = crowd.update(1 / 60)
+    kept = (first.pose.floats.copy(), first.pose.quats.copy(), first.mover.copy())
+    second = crowd.update(1 / 60)
+    for a, b in ((first.pose.floats, second.pose.floats), (first.mover, second.mover)):
+        assert not np.shares_memory(a, b)
+    np.testing.assert_array_equal(first.pose.floats, kept[0])
+    np.testing.assert_array_equal(first.pose.quats, kept[1])
+    np.testing.assert_array_equal(first.mover, kept[2])
+    assert not np.array_equal(first.pose.floats, second.pose.floats)     # the pose did move
