@@ -29,7 +29,8 @@ def ref_float(track: FloatTrack, t: float) -> float:
         return float(v[0])
     k, u = ref_segment(times, t)
     if track.interpolation is I.STEP:
-        return float(v[k + 1] if u >= 1 else v[k])
+        # Compare times, not u: u rounds to 1.0 one ulp before a key, where STEP still holds key k.
+        return float(v[k + 1] if min(max(t, times[0]), times[-1]) >= times[k + 1] else v[k])
     if track.interpolation is I.LINEAR:
         return float((1 - u) * v[k] + u * v[k + 1])
     dt = times[k + 1] - times[k]
