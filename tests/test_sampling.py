@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from graphrt.clip import FloatTrack, Interpolation, QuatTrack
@@ -27,10 +27,12 @@ def ref_float(track: FloatTrack, t: float) -> float:
     times, v = np.asarray(track.times), np.asarray(track.values)
     if len(times) == 1:
         return float(v[0])
-    k, u = ref_segment(times, t)
     if track.interpolation is I.STEP:
-        # Compare times, not u: u rounds to 1.0 one ulp before a key, where STEP still holds key k.
-        return float(v[k + 1] if min(max(t, times[0]), times[-1]) >= times[k + 1] else v[k])
+        # Compare times, not segment parameters: one ulp before a key STEP still holds the
+        # key before it (the segment search of ref_segment may round onto the next key).
+        held = np.searchsorted(times, min(max(t, times[0]), times[-1]), side="right") - 1
+        return float(v[held])
+    k, u = ref_segment(times, t)
     if track.interpolation is I.LINEAR:
         return float((1 - u) * v[k] + u * v[k + 1])
     dt = times[k + 1] - times[k]
@@ -189,6 +191,7 @@ key_times = st.lists(st.floats(0.01, 1.0), min_size=1, max_size=8).map(
 @settings(max_examples=60, deadline=None)
 @given(times=key_times, seed=st.integers(0, 2**16),
        interp=st.sampled_from([I.LINEAR, I.STEP, I.CUBICSPLINE]), uniform=st.booleans())
+@example(times=np.array([-0.125, 0.466796875, 1.05859375]), seed=0, interp=I.STEP, uniform=False)
 def test_floats_match_reference(times, seed, interp, uniform):
     rng = np.random.default_rng(seed)
     if uniform:
