@@ -261,7 +261,7 @@ def _accept(st, mid, cand, sel, inst, time, out) -> None:
     """Set out[r] = cand[r] on selected rows whose transition's condition holds."""
     mach = st.graph.machines[mid]
     cs = cand[sel]
-    single = cs.shape[0] == 1 or (cs == cs[0]).all()
+    single = cs.shape[0] == 1
     for t in (cs[0],) if single else np.unique(cs):
         r = np.flatnonzero(sel) if single else np.flatnonzero(sel & (cand == t))
         tr = mach.transitions[int(t)]
