@@ -23,6 +23,12 @@ copies, so pruned and unpruned runs are identical bit for bit (tested).
 A machine op evaluates the body of each state that is current or a live fade source
 for some of its rows, each body once on the union of those rows, then cross-dissolves
 fading rows from the source (or the frozen snapshot) to the current state.
+
+Speed (docs/performance.md): the root scope runs in chunks of `ROOT_CHUNK` instances
+(cache-resident, identical results), and pruned ops and players write into buffers
+kept in the runtime state from frame to frame (`_buffer`) instead of fresh arrays,
+whose page faults cost more than the copies; the root output is copied before it
+leaves, so a Frame owns its arrays.
 """
 from __future__ import annotations
 
