@@ -145,6 +145,12 @@ def _validate(read: ReadResult, roots: AssetRoots, load_assets: bool, cache: Ass
     return result
 
 
+def _rig_invents_channels(rig: Rig) -> bool:
+    """True for glTF rigs, whose loader gives every joint translation, rotation and scale
+    channels (a node may animate any of them), so most clips leave many of them alone."""
+    return (rig.source or "").lower().endswith((".gltf", ".glb"))
+
+
 def _did_you_mean(name: str, candidates: Iterable[str]) -> str | None:
     close = difflib.get_close_matches(name, list(candidates), n=1, cutoff=0.6)
     return f"did you mean '{close[0]}'?" if close else None
@@ -181,6 +187,7 @@ class _Checker:
         self.nodes: dict[str, dict] = self.dag._node
         self.rig: Rig | None = None
         self.clips: dict[str, Clip] = {}
+        self._tracked_by_clip: dict[str, set[str]] = {}   # glTF rigs: channels each clip animates
         self.masks: dict[str, tuple[str, ...]] = {}
 
     # -- reporting -------------------------------------------------------------------------
@@ -588,6 +595,7 @@ class _Checker:
         if self.rig is not None:
             self.masks = {**{k: tuple(v) for k, v in self.rig.masks.items()}, **self.masks}
         self.load_clips()
+        self.check_gltf_gaps()
         if self.rig is not None:
             self.check_masks()
             self.check_pose_values()
@@ -737,11 +745,32 @@ class _Checker:
             self.report("clip-unknown-channel", f"clip '{name}' animates channels rig '{rig.name}' lacks: {shown}",
                         path, hint=_did_you_mean(unknown[0], rig_names) or "is this clip made for this rig?")
         have = set(tracked)
+        if len(unknown) == len(tracked):
+            return
+        if _rig_invents_channels(rig):
+            # A glTF rig gives every joint translation and scale floats whether or not anything
+            # animates them: warn only about channels another clip of the document animates
+            # (there a blend would mix animation with the rest pose) — see check_gltf_gaps.
+            self._tracked_by_clip[name] = have
+            return
         missing = [n for n in list(rig.float_names) + list(rig.quat_names) if n not in have]
-        if missing and len(unknown) < len(tracked):
-            shown = ", ".join(missing[:6]) + (f", … ({len(missing)} in all)" if len(missing) > 6 else "")
-            self.report("clip-missing-channel", f"clip '{name}' has no track for {shown} (they keep the rest pose)",
-                        path)
+        if missing:
+            self.report_missing_channels(name, missing)
+
+    def report_missing_channels(self, name: str, missing: list[str]) -> None:
+        shown = ", ".join(missing[:6]) + (f", … ({len(missing)} in all)" if len(missing) > 6 else "")
+        self.report("clip-missing-channel", f"clip '{name}' has no track for {shown} (they keep the rest pose)",
+                    ("clips", name, "source"))
+
+    def check_gltf_gaps(self) -> None:
+        """For glTF rigs: channels a clip lacks that another clip of the document animates."""
+        rig = self.rig
+        animated = set().union(*self._tracked_by_clip.values()) if self._tracked_by_clip else set()
+        order = list(rig.float_names) + list(rig.quat_names) if rig is not None else []
+        for name, have in self._tracked_by_clip.items():
+            missing = [n for n in order if n in animated and n not in have]
+            if missing:
+                self.report_missing_channels(name, missing)
 
     def check_masks(self) -> None:
         """Named masks and combine parts' masks against the rig (glob rules:
