@@ -59,11 +59,6 @@ def _load(tmp_path: Path, text: str):
     return graphrt.load(path, roots=[DATA])
 
 
-_BACKWARDS = ("backwards players start at time 0 and never reach their end: "
-              "advance.reset_players must start them at the clip's end (REVIEW-R2.md, for the lead)")
-
-
-@pytest.mark.xfail(strict=True, reason=_BACKWARDS)
 def test_backwards_event_state_sends_end_after_its_duration(tmp_path):
     """DESIGN: "playing backwards hits the start the same way" — a rate −1 state with
     `end: event` plays its clip from the end down to 0 and sends END 0.37 s later."""
@@ -78,7 +73,6 @@ def test_backwards_event_state_sends_end_after_its_duration(tmp_path):
     assert rows[1]["time"] == pytest.approx(0.37)
 
 
-@pytest.mark.xfail(strict=True, reason=_BACKWARDS)
 def test_backwards_hold_node_plays_from_the_end_to_the_start(tmp_path):
     crowd = _load(tmp_path, BACKWARDS_NODE).instantiate(1)
     tx = [crowd.update(0.1).pose.floats[0, 0] for _ in range(5)]

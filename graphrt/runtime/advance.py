@@ -313,6 +313,10 @@ def reset_players(st: RuntimeState, scope_id: int, rows: np.ndarray, offset: np.
             t = np.mod(clip.sync_offset + (0.0 if phase is None else phase) * d, d)
         else:
             t = min(max(p.start, 0.0), max(d, 0.0))
+            if p.end != "loop" and p.start == 0.0 and d > 0 and _plays_backwards(p, st, rows, scope, offset):
+                # A non-looping player playing backwards from the default start begins at its
+                # end, so it reaches the start (END, hold, stop) as a forward one reaches the end.
+                t = np.where(_rate_now(p, st, rows, scope, offset) < 0, d, t)
         st.p_time[pid, rows] = t
         st.p_loops[pid, rows] = 0
         st.p_done[pid, rows] = False
@@ -321,3 +325,15 @@ def reset_players(st: RuntimeState, scope_id: int, rows: np.ndarray, offset: np.
         delta = st.p_delta.get(pid)
         if delta is not None:
             delta[rows] = 0.0
+
+
+def _rate_now(p, st: RuntimeState, rows: np.ndarray, scope, offset) -> np.ndarray:
+    """The player's rate expression for `rows` at `offset` into the update."""
+    return values(p.rate, Env(st, rows, scope.machine, offset=offset), rows.shape[0])
+
+
+def _plays_backwards(p, st: RuntimeState, rows: np.ndarray, scope, offset) -> bool:
+    """Whether any of `rows` starts this player with a negative rate (cheap for constants)."""
+    if p.rate.fn is None:
+        return p.rate.const is not None and p.rate.const < 0
+    return bool((_rate_now(p, st, rows, scope, offset) < 0).any())
