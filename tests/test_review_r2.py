@@ -136,8 +136,6 @@ def test_nested_state_is_reported_where_live_only_through_is_live():
     assert crowd.state("main/air")[1] == "takeoff"
 
 
-@pytest.mark.xfail(strict=True, reason="issue 4: the ground height function is only reachable through "
-                                       "mover.MoverConfig, not the instance set (REVIEW-R2.md, for the lead)")
 def test_instance_set_takes_a_ground_height_function():
     crowd = graphrt.load(GRAPHS / "locomotion.yaml").instantiate(2)
     crowd.set("speed", 1.4)
@@ -147,6 +145,15 @@ def test_instance_set_takes_a_ground_height_function():
     pos = frame.mover[:, :3, 3]
     assert pos[0, 2] > 0.5
     np.testing.assert_allclose(pos[:, 1], 0.5 + 0.1 * pos[:, 2])
+
+
+def test_set_ground_errors_name_the_problem():
+    crowd = graphrt.load(GRAPHS / "locomotion.yaml").instantiate(1)
+    with pytest.raises(TypeError, match="height_fn"):
+        crowd.set_ground(0.5)
+    no_mover = graphrt.load(GRAPHS / "stand_walk.yaml").instantiate(1)
+    with pytest.raises(ValueError, match="no `mover:`"):
+        no_mover.set_ground(lambda x, z: 0 * x)
 
 
 def test_bvh_walk_world_root_path_is_the_capture_at_every_frame():

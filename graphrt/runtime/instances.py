@@ -146,6 +146,17 @@ class InstanceSet:
             raise ValueError(f"parameter {name!r}: {bad.flat[0]:g} is outside its range [{lo:g}, {hi:g}]")
         self._st.params[i] = v
 
+    def set_ground(self, height_fn) -> None:
+        """Replace the document's ground plane by a height field for this instance set:
+        `height_fn(x, z) -> heights`, called with (count,) arrays of mover positions (it
+        must be vectorised). The mover stands on it and sends NEAR_GROUND against it.
+        Configuration, not state: `snapshot()` does not hold it."""
+        if self._mover_cfg is None:
+            raise ValueError(f"graph '{self.graph.name}' has no `mover:` to stand on a ground")
+        if not callable(height_fn):
+            raise TypeError("set_ground takes a function height_fn(x, z) -> heights")
+        self._mover_cfg = MoverConfig.from_spec(self.graph.mover.spec, height_fn=height_fn)
+
     def get(self, name: str) -> np.ndarray:
         """A copy of a parameter's values, (count,), as bool / int64 / float64."""
         i = self._param_index(name)
