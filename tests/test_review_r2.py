@@ -189,8 +189,6 @@ output: {output}
     return np.array([crowd.update(0.1).pose.floats[0, 0] for _ in range(5)])
 
 
-@pytest.mark.xfail(strict=True, reason="a stopped player as the graph output holds its last frame, while "
-                                       "dissolve(s, s) of it gives the rest pose (REVIEW-R2.md, for the lead)")
 def test_a_stopped_output_is_the_same_alone_and_dissolved_with_itself(tmp_path):
     alone, dissolved = _stopped_output(tmp_path, "s"), _stopped_output(tmp_path, "both")
     np.testing.assert_allclose(dissolved[:2], [80.1, 80.2])       # playing: the clip

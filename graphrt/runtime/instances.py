@@ -259,7 +259,8 @@ class InstanceSet:
         advance_scope(st, 0, all_rows, st.zeros, st.falses)
         mach.process_events(st)
         mach.end_of_update(st)
-        pose, _ = evaluate_scope(st, 0, all_rows)
+        pose, weight = evaluate_scope(st, 0, all_rows)
+        self._rest_where_weightless(pose, weight)
         if st.log.size:
             events = frame_events(st.log, t0, g.events, self._state_name)
         else:
@@ -276,6 +277,22 @@ class InstanceSet:
                       mover, events, t1, st.k)
         self._notify(frame)
         return frame
+
+    def _rest_where_weightless(self, pose: Pose, weight) -> None:
+        """A graph output of weight 0 (every player under it stopped) is the rest pose, as a
+        blend node whose inputs all weigh 0 gives it: `output: s` and `dissolve(s, s)` of
+        a stopped `s` agree."""
+        if weight is None or np.ndim(weight) == 0:
+            if weight is None or float(weight) != 0.0:
+                return
+            still = slice(None)
+        else:
+            still = np.asarray(weight) == 0
+            if not still.any():
+                return
+        rest = self.graph.layout.rest_pose(1, pose.floats.dtype)
+        pose.floats[still] = rest.floats[0]
+        pose.quats[still] = rest.quats[0]
 
     # -- mover ---------------------------------------------------------------------------
     def _launch(self, rows: np.ndarray, speed: np.ndarray) -> None:
