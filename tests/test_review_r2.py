@@ -286,3 +286,10 @@ def test_a_frame_keeps_its_arrays_after_the_next_update(name):
     np.testing.assert_array_equal(first.pose.quats, kept[1])
     np.testing.assert_array_equal(first.mover, kept[2])
     assert not np.array_equal(first.pose.floats, second.pose.floats)     # the pose did move
+
+
+def test_callbacks_on_an_unknown_state_list_the_machine_states():
+    crowd = graphrt.load(GRAPHS / "complex_jump.yaml").instantiate(1)
+    for subscribe in (crowd.on_enter, crowd.on_exit):
+        with pytest.raises(KeyError, match="machine 'main' has no state 'lnad'; states: .*land"):
+            subscribe("main", "lnad", lambda events: None)

@@ -186,11 +186,7 @@ class InstanceSet:
         fade > 0 cross-dissolves from the current pose. Instances where that machine is not
         live (its parent state is not current) are left alone."""
         m = self.graph.machine(node)
-        try:
-            target = m.state_index(state)
-        except KeyError:
-            raise KeyError(f"machine {node!r} has no state {state!r}; states: "
-                           f"{', '.join(s.name for s in m.states)}") from None
+        target = _state_of(m, node, state)
         rows = self._rows(where)
         rows = rows[self._st.machine_live(m.index, rows)]
         self._st.t0 = self._st.time
@@ -338,11 +334,11 @@ class InstanceSet:
         """Call `fn(events)` after each update in which instances entered `state` of the
         machine at `node` (one row per instance and entry)."""
         m = self.graph.machine(node)
-        self._callbacks.append(("enter", (m.index, m.state_index(state)), fn))
+        self._callbacks.append(("enter", (m.index, _state_of(m, node, state)), fn))
 
     def on_exit(self, node: str, state: str, fn: Callable[[FrameEvents], object]) -> None:
         m = self.graph.machine(node)
-        self._callbacks.append(("exit", (m.index, m.state_index(state)), fn))
+        self._callbacks.append(("exit", (m.index, _state_of(m, node, state)), fn))
 
     def _notify(self, frame: Frame) -> None:
         ev = frame.events
@@ -411,3 +407,12 @@ class InstanceSet:
 
 
 _MOVER_FIELDS = ("position", "yaw", "vertical_velocity", "speed", "turn_rate", "grounded", "near_armed", "touching")
+
+
+def _state_of(machine, node: str, state: str) -> int:
+    """The index of `state` in `machine`, or a KeyError that lists the machine's states."""
+    try:
+        return machine.state_index(state)
+    except KeyError:
+        raise KeyError(f"machine {node!r} has no state {state!r}; states: "
+                       f"{', '.join(s.name for s in machine.states)}") from None
