@@ -293,3 +293,14 @@ def test_callbacks_on_an_unknown_state_list_the_machine_states():
     for subscribe in (crowd.on_enter, crowd.on_exit):
         with pytest.raises(KeyError, match="machine 'main' has no state 'lnad'; states: .*land"):
             subscribe("main", "lnad", lambda events: None)
+
+
+def test_explain_of_a_nested_state_lists_the_enclosing_machines_ways_out(capsys):
+    """An event the inner machine does not take bubbles out: main's global HIT and DIE also
+    leave air/float, after the inner machine's own ways out."""
+    assert main(["run", str(GRAPHS / "character.yaml"), "--duration", "0.1", "--explain", "air/float"]) == 0
+    lines = [l for l in capsys.readouterr().out.splitlines() if l.startswith("  ")]
+    assert "local" in lines[0] and "-> land" in lines[0]
+    outer = [l for l in lines if "outer global (*)" in l]
+    assert any("main/hit" in l and "HIT" in l for l in outer)
+    assert any("main/dead" in l and "DIE" in l for l in outer)

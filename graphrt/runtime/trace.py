@@ -141,12 +141,22 @@ def explain(graph: "CompiledGraph", state: str, machine: str | None = None,
     awaited event has arrived so far and the condition's current value.
     """
     mach, si = _find_state(graph, state, machine)
+    rows = _ways_out(graph, mach, si, instances, instance, outer=False)
+    # An event the innermost machine does not take bubbles outward: the enclosing
+    # machines' ways out of the states holding this one also take the character out.
+    for mi, ai in reversed(mach.ancestors):
+        rows += _ways_out(graph, graph.machines[mi], ai, instances, instance, outer=True)
+    return rows
+
+
+def _ways_out(graph: "CompiledGraph", mach, si: int, instances, instance: int, *, outer: bool) -> list[dict]:
     rows = []
     cands = [t for t in mach.transitions if t.source == si] + \
             [t for t in mach.transitions if t.source == -1 and t.target != si]
     for t in cands:
+        scope = "local" if t.source == si else "global (*)"
         row = {"machine": mach.path, "state": mach.states[si].name, "transition": t.text,
-               "scope": "local" if t.source == si else "global (*)",
+               "scope": f"outer {scope}" if outer else scope,
                "to": mach.states[t.target].name,
                "event": graph.events[t.event] if t.event >= 0 else None,
                "when": t.when.text if t.when is not None else None, "fade": t.fade}
@@ -171,7 +181,8 @@ def format_explain(rows: Sequence[dict]) -> str:
             wait.append(f"event {r['event']}")
         if r["when"]:
             wait.append(f"condition `{r['when']}`")
-        line = f"  {i}. {r['scope']:<10} -> {r['to']:<16} waits for {' and '.join(wait)}"
+        to = r["to"] if r["machine"] == rows[0]["machine"] else f"{r['machine']}/{r['to']}"
+        line = f"  {i}. {r['scope']:<16} -> {to:<16} waits for {' and '.join(wait)}"
         if r["fade"]:
             line += f", fade {r['fade']:g}s"
         facts = []
