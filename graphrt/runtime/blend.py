@@ -297,17 +297,7 @@ def _fix_missing(layout: PoseLayout, result: Pose, base: Pose, delta: Pose, f, h
 def add(layout: PoseLayout, a: Pose, wa, b: Pose, wb, *, out: Pose | None = None) -> tuple[Pose, np.ndarray]:
     """a + b: floats add (scale kind multiplies), quaternions ``qa ⊗ qb`` (b applied first,
     in a's frame: b is a delta on top of a). Missing b adds nothing; missing a is rest."""
-    batch = a.batch
-    wa, pa = _present(wa, batch)
-    wb, pb = _present(wb, batch)
-    complete = bool(pa.all() and pb.all())
-    if not complete and (out is a or out is b):
-        a, b = a.copy(), b.copy()
-    with np.errstate(invalid="ignore", over="ignore"):
-        result = _additive(layout, a, b, None, _out(out, a))
-    if not complete:
-        _fix_missing(layout, result, a, b, None, pa, pb)
-    return result, np.maximum(wa, wb)
+    return _layered(layout, a, wa, b, wb, None, out)
 
 
 def subtract(layout: PoseLayout, a: Pose, wa, b: Pose, wb, *, out: Pose | None = None) -> tuple[Pose, np.ndarray]:
@@ -368,10 +358,15 @@ def add_scale(layout: PoseLayout, base: Pose, wbase, delta: Pose, wdelta, f, *,
     """base + f·delta in one pass (the lecture's precomputed body-turn blender):
     floats ``base + f·d`` (scale kind ``base·d^f``), quaternions ``q_base ⊗ q_d^f``.
     Equal to ``add(base, scale(delta, f))``. Missing delta: base; missing base: rest."""
-    batch, dtype = base.batch, base.floats.dtype
-    wb, pb = _present(wbase, batch)
-    wd, pd = _present(wdelta, batch)
-    fv = _vec(f, batch, dtype)
+    return _layered(layout, base, wbase, delta, wdelta, _vec(f, base.batch, base.floats.dtype), out)
+
+
+def _layered(layout: PoseLayout, base: Pose, wbase, delta: Pose, wdelta, fv, out: Pose | None
+             ) -> tuple[Pose, np.ndarray]:
+    """`add` (fv None) and `add_scale` (fv the factors): base with delta layered on top,
+    rows missing an input fixed afterwards by the weight rules."""
+    wb, pb = _present(wbase, base.batch)
+    wd, pd = _present(wdelta, base.batch)
     complete = bool(pb.all() and pd.all())
     if not complete and (out is base or out is delta):
         base, delta = base.copy(), delta.copy()
