@@ -105,7 +105,7 @@ class Clip:
         return self.end - self.start
 
     # -- evaluation --------------------------------------------------------------------
-    def evaluate(self, times, dtype=DEFAULT_DTYPE, out: Pose | None = None) -> Pose:
+    def evaluate(self, times, dtype=DEFAULT_DTYPE, out: Pose | None = None, *, kernels=None) -> Pose:
         """The clip's pose at each of `times` (seconds, source time; a scalar or (T,)):
         a `Pose` with batch axis T in this clip's layout.
 
@@ -116,7 +116,8 @@ class Clip:
         from key tables stored in `dtype`, so float32 poses cost float32 arithmetic.
         The packs behind this are built on the first call per dtype and cached.
         `out` (a Pose of len(times) rows in `dtype`) receives the result instead of new
-        arrays: a caller that samples every frame reuses its buffers.
+        arrays: a caller that samples every frame reuses its buffers. `kernels`
+        (graphrt.runtime.backend.Kernels) samples the tracks it supports in compiled code.
         """
         dtype = np.dtype(dtype)
         plan = self._plan(dtype)
@@ -124,11 +125,11 @@ class Clip:
         if self.wrap == "cycle":
             t = self.wrap_times(t)
         if out is not None and out.floats.dtype == dtype == plan.dtype and out.quats.dtype == dtype:
-            plan.sample_floats(t, out.floats)
-            plan.sample_quats(t, out.quats)
+            plan.sample_floats(t, out.floats, kernels)
+            plan.sample_quats(t, out.quats, kernels)
             return out
-        floats = plan.sample_floats(t)
-        quats = plan.sample_quats(t)
+        floats = plan.sample_floats(t, None, kernels)
+        quats = plan.sample_quats(t, None, kernels)
         if floats.dtype != dtype:
             floats = floats.astype(dtype)
         if quats.dtype != dtype:
@@ -297,7 +298,7 @@ class _SamplingPlan:
                                       and bool(np.all(q_cols == np.arange(n)))),
         )
 
-    def sample_floats(self, t: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+    def sample_floats(self, t: np.ndarray, out: np.ndarray | None = None, kernels=None) -> np.ndarray:
         if self.hermite_is_all:
             if out is None:
                 return self.hermite.sample(t)
@@ -309,15 +310,15 @@ class _SamplingPlan:
         if self.hermite is not None:
             out[:, self.hermite_cols] = self.hermite.sample(t)
         if self.sampled is not None:
-            out[:, self.sampled_cols] = self.sampled.sample(t)
+            out[:, self.sampled_cols] = self.sampled.sample(t, kernels=kernels)
         return out
 
-    def sample_quats(self, t: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+    def sample_quats(self, t: np.ndarray, out: np.ndarray | None = None, kernels=None) -> np.ndarray:
         if self.quats_whole:       # every slot tracked, in order: the pack writes the result
-            return self.quat_pack.sample(t, out=out)
+            return self.quat_pack.sample(t, out=out, kernels=kernels)
         if out is None:
             out = np.empty((t.shape[0],) + self.rest_quats.shape, dtype=self.dtype)
         out[:] = self.rest_quats
         if self.quat_pack is not None:
-            out[:, self.quat_cols] = self.quat_pack.sample(t)
+            out[:, self.quat_cols] = self.quat_pack.sample(t, kernels=kernels)
         return out

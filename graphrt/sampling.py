@@ -260,15 +260,19 @@ class FloatPack:
                                       None if table is None else np.ascontiguousarray(table, dtype=dtype)))
         return cls(tuple(t.name for t in tracks), tuple(groups), dtype, _Workspace())
 
-    def sample(self, times: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
-        """Values at `times` (T,): an array (T, n) in track order (written into `out` if given)."""
+    def sample(self, times: np.ndarray, out: np.ndarray | None = None, *, kernels=None) -> np.ndarray:
+        """Values at `times` (T,): an array (T, n) in track order (written into `out` if given).
+        `kernels` (graphrt.runtime.backend.Kernels) samples the groups it supports."""
         t = np.asarray(times, dtype=np.float64).reshape(-1)
         if out is None:
             out = np.empty((t.shape[0], len(self.names)), dtype=self.dtype)
         for group in self.groups:
+            if kernels is not None and group.whole and kernels.sample_float_group(group, t, out):
+                continue
             block = out if group.whole and out.flags.c_contiguous else \
                 self.workspace.get("block", (t.shape[0], group.width), out.dtype)
-            group.sample_into(t, block, self.workspace)
+            if kernels is None or not kernels.sample_float_group(group, t, block):
+                group.sample_into(t, block, self.workspace)
             _place(out, group.columns, block)
         return out
 
@@ -404,14 +408,19 @@ class QuatPack:
                                      tuple(cast(x) for x in tables), cast(angles), cast(inv_sin), cast(cot)))
         return cls(tuple(t.name for t in tracks), tuple(groups), dtype, _Workspace())
 
-    def sample(self, times: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
-        """Unit quaternions at `times` (T,): an array (T, n, 4) in track order."""
+    def sample(self, times: np.ndarray, out: np.ndarray | None = None, *, kernels=None) -> np.ndarray:
+        """Unit quaternions at `times` (T,): an array (T, n, 4) in track order.
+        `kernels` (graphrt.runtime.backend.Kernels) samples the groups it supports."""
         t = np.asarray(times, dtype=np.float64).reshape(-1)
         if out is None:
             out = np.empty((t.shape[0], len(self.names), 4), dtype=self.dtype)
         for group in self.groups:
+            # Compiled kernels write any strides: straight into `out` when the group is all of it.
+            if kernels is not None and group.whole and kernels.sample_quat_group(group, t, out):
+                continue
             block = out if group.whole and out.flags.c_contiguous else \
                 self.workspace.get("block", (t.shape[0], group.width, 4), out.dtype)
-            group.sample_into(t, block, self.workspace)
+            if kernels is None or not kernels.sample_quat_group(group, t, block):
+                group.sample_into(t, block, self.workspace)
             _place(out, group.columns, block)
         return out

@@ -146,7 +146,8 @@ def _geo_lerp(a: np.ndarray, b: np.ndarray, t: np.ndarray) -> np.ndarray:
 
 
 def _lerp_pose(layout: PoseLayout, a: Pose, b: Pose, t: np.ndarray, out: Pose,
-               a_absent: np.ndarray | None = None, b_absent: np.ndarray | None = None) -> Pose:
+               a_absent: np.ndarray | None = None, b_absent: np.ndarray | None = None,
+               kernels=None) -> Pose:
     """Dissolve without weights: floats by kind, quats slerp (t = 0 gives `a` exactly).
 
     Rows flagged `b_absent` (`a_absent`) become exact copies of `a` (`b`): the absent
@@ -156,22 +157,27 @@ def _lerp_pose(layout: PoseLayout, a: Pose, b: Pose, t: np.ndarray, out: Pose,
     fix_a = a_absent is not None and bool(a_absent.any())
     fix_b = b_absent is not None and bool(b_absent.any())
     if not (fix_a or fix_b):
-        _float_lerp(layout, a.floats, b.floats, t, out.floats)
-        if out.quats.shape[1]:
-            K.qslerp(a.quats, b.quats, t[:, None], out=out.quats)
+        _lerp_values(layout, a, b, t, out, kernels)
         return out
     # Saved before `out` (which may be an input) is written.
     keep_b = (b.floats[a_absent], b.quats[a_absent]) if fix_a else None
     keep_a = (a.floats[b_absent], a.quats[b_absent]) if fix_b else None
     with np.errstate(invalid="ignore", over="ignore", divide="ignore"):
-        _float_lerp(layout, a.floats, b.floats, t, out.floats)
-        if out.quats.shape[1]:
-            K.qslerp(a.quats, b.quats, t[:, None], out=out.quats)
+        _lerp_values(layout, a, b, t, out, kernels)
     if keep_b is not None:
         out.floats[a_absent], out.quats[a_absent] = keep_b
     if keep_a is not None:
         out.floats[b_absent], out.quats[b_absent] = keep_a
     return out
+
+
+def _lerp_values(layout: PoseLayout, a: Pose, b: Pose, t: np.ndarray, out: Pose, kernels) -> None:
+    """Floats by kind and quaternion slerp, compiled when `kernels` takes the case."""
+    if kernels is not None and kernels.lerp_pose(layout, a, b, t, out):
+        return
+    _float_lerp(layout, a.floats, b.floats, t, out.floats)
+    if out.quats.shape[1]:
+        K.qslerp(a.quats, b.quats, t[:, None], out=out.quats)
 
 
 # -- coefficients -------------------------------------------------------------------------
@@ -227,7 +233,8 @@ def dissolve_coefficients(wa, wb, t) -> tuple[np.ndarray, np.ndarray, np.ndarray
 
 # -- nodes --------------------------------------------------------------------------------
 
-def dissolve(layout: PoseLayout, a: Pose, wa, b: Pose, wb, t, *, out: Pose | None = None) -> tuple[Pose, np.ndarray]:
+def dissolve(layout: PoseLayout, a: Pose, wa, b: Pose, wb, t, *, out: Pose | None = None,
+             kernels=None) -> tuple[Pose, np.ndarray]:
     """Cross dissolve from `a` (t = 0) to `b` (t = 1); t clamped to [0, 1].
 
     Floats lerp (angles the short way, scale geometrically), quaternions slerp the short
@@ -239,12 +246,12 @@ def dissolve(layout: PoseLayout, a: Pose, wa, b: Pose, wb, t, *, out: Pose | Non
     result = _out(out, a)
     if wa is None and wb is None:
         t_eff = np.clip(_vec(t, batch, dtype), 0.0, 1.0)
-        _lerp_pose(layout, a, b, t_eff, result)
+        _lerp_pose(layout, a, b, t_eff, result, kernels=kernels)
         return result, np.ones(batch)
     wa_v, wb_v = _weight(wa, batch), _weight(wb, batch)
     t_eff, out_w, dead = dissolve_coefficients(wa_v, wb_v, _vec(t, batch, np.float64))
     _lerp_pose(layout, a, b, t_eff.astype(dtype), result, a_absent=wa_v <= 0,
-               b_absent=(wb_v <= 0))
+               b_absent=(wb_v <= 0), kernels=kernels)
     _rest_rows(layout, result, dead)
     return result, out_w
 
@@ -261,8 +268,11 @@ def _present(w, batch: int) -> tuple[np.ndarray, np.ndarray]:
     return w, w > 0.0
 
 
-def _additive(layout: PoseLayout, base: Pose, delta: Pose, f: np.ndarray | None, out: Pose) -> Pose:
+def _additive(layout: PoseLayout, base: Pose, delta: Pose, f: np.ndarray | None, out: Pose,
+              kernels=None) -> Pose:
     """out = base ⊕ f·delta (f None: f = 1). `out` may be base or delta."""
+    if kernels is not None and kernels.additive(layout, base, delta, f, out):
+        return out
     dtype = base.floats.dtype
     scale_cols = layout.scale
     d = delta.floats if f is None else delta.floats * f[:, None]
@@ -294,10 +304,11 @@ def _fix_missing(layout: PoseLayout, result: Pose, base: Pose, delta: Pose, f, h
     _rest_rows(layout, result, ~has_base & ~has_delta)
 
 
-def add(layout: PoseLayout, a: Pose, wa, b: Pose, wb, *, out: Pose | None = None) -> tuple[Pose, np.ndarray]:
+def add(layout: PoseLayout, a: Pose, wa, b: Pose, wb, *, out: Pose | None = None,
+        kernels=None) -> tuple[Pose, np.ndarray]:
     """a + b: floats add (scale kind multiplies), quaternions ``qa ⊗ qb`` (b applied first,
     in a's frame: b is a delta on top of a). Missing b adds nothing; missing a is rest."""
-    return _layered(layout, a, wa, b, wb, None, out)
+    return _layered(layout, a, wa, b, wb, None, out, kernels)
 
 
 def subtract(layout: PoseLayout, a: Pose, wa, b: Pose, wb, *, out: Pose | None = None) -> tuple[Pose, np.ndarray]:
@@ -354,15 +365,15 @@ def scale(layout: PoseLayout, a: Pose, wa, f, *, out: Pose | None = None) -> tup
 
 
 def add_scale(layout: PoseLayout, base: Pose, wbase, delta: Pose, wdelta, f, *,
-              out: Pose | None = None) -> tuple[Pose, np.ndarray]:
+              out: Pose | None = None, kernels=None) -> tuple[Pose, np.ndarray]:
     """base + f·delta in one pass (the lecture's precomputed body-turn blender):
     floats ``base + f·d`` (scale kind ``base·d^f``), quaternions ``q_base ⊗ q_d^f``.
     Equal to ``add(base, scale(delta, f))``. Missing delta: base; missing base: rest."""
-    return _layered(layout, base, wbase, delta, wdelta, _vec(f, base.batch, base.floats.dtype), out)
+    return _layered(layout, base, wbase, delta, wdelta, _vec(f, base.batch, base.floats.dtype), out, kernels)
 
 
-def _layered(layout: PoseLayout, base: Pose, wbase, delta: Pose, wdelta, fv, out: Pose | None
-             ) -> tuple[Pose, np.ndarray]:
+def _layered(layout: PoseLayout, base: Pose, wbase, delta: Pose, wdelta, fv, out: Pose | None,
+             kernels=None) -> tuple[Pose, np.ndarray]:
     """`add` (fv None) and `add_scale` (fv the factors): base with delta layered on top,
     rows missing an input fixed afterwards by the weight rules."""
     wb, pb = _present(wbase, base.batch)
@@ -371,14 +382,14 @@ def _layered(layout: PoseLayout, base: Pose, wbase, delta: Pose, wdelta, fv, out
     if not complete and (out is base or out is delta):
         base, delta = base.copy(), delta.copy()
     with np.errstate(invalid="ignore", over="ignore"):
-        result = _additive(layout, base, delta, fv, _out(out, base))
+        result = _additive(layout, base, delta, fv, _out(out, base), kernels)
     if not complete:
         _fix_missing(layout, result, base, delta, fv, pb, pd)
     return result, np.maximum(wb, wd)
 
 
 def multilinear(layout: PoseLayout, poses: Sequence[Pose], weights: Sequence, factors: Sequence, *,
-                out: Pose | None = None) -> tuple[Pose, np.ndarray]:
+                out: Pose | None = None, kernels=None) -> tuple[Pose, np.ndarray]:
     """Nested dissolves over 2^D corner poses (D = len(factors)) in binary corner order:
     corner i has bit d of i set where factor d is 1 (bilinear: p00, p10, p01, p11).
 
@@ -418,7 +429,8 @@ def multilinear(layout: PoseLayout, poses: Sequence[Pose], weights: Sequence, fa
             t = np.where(uniform | (total > 0), t, 0.0)
             target = _out(out, poses[0]) if last else new_like(poses[0])
             p0, p1 = level_present[j], level_present[j + 1]
-            _lerp_pose(layout, level_poses[j], level_poses[j + 1], t.astype(dtype), target, a_absent=~p0, b_absent=~p1)
+            _lerp_pose(layout, level_poses[j], level_poses[j + 1], t.astype(dtype), target, a_absent=~p0,
+                       b_absent=~p1, kernels=kernels)
             next_poses.append(target)
             next_mass.append(total)
             next_present.append(p0 | p1)
@@ -443,7 +455,7 @@ def trilinear(layout: PoseLayout, poses: Sequence[Pose], weights: Sequence, s, t
 
 
 def weighted(layout: PoseLayout, poses: Sequence[Pose], weights, coeffs, *,
-             out: Pose | None = None) -> tuple[Pose, np.ndarray]:
+             out: Pose | None = None, kernels=None) -> tuple[Pose, np.ndarray]:
     """The weighted mean of K poses (blendspace): `coeffs` (B, K) blend coefficients
     (e.g. `Blendspace.weights`), `weights` (B, K) or K arrays (B,) the inputs' weights.
 
@@ -469,6 +481,10 @@ def weighted(layout: PoseLayout, poses: Sequence[Pose], weights, coeffs, *,
     # The heaviest sample of each row: the angle and hemisphere reference.
     heavy = np.argmax(e, axis=1)
     ef = e.astype(dtype)
+    if (kernels is not None and not any(result is poses[k] for k in used)
+            and kernels.weighted_pose(layout, poses, ef, used, heavy, result)):
+        _rest_rows(layout, result, dead)
+        return result, out_w
     floats, quats = _weighted_floats(layout, poses, ef, used, heavy), None
     if result.quats.shape[1]:
         quats = _weighted_quats(poses, ef, used, heavy)
@@ -557,7 +573,7 @@ class CombinePart:
 
 
 def combine(layout: PoseLayout, base: Pose | None, wbase, parts: Sequence[CombinePart], *,
-            out: Pose | None = None) -> tuple[Pose, np.ndarray]:
+            out: Pose | None = None, kernels=None) -> tuple[Pose, np.ndarray]:
     """Assemble a pose from parts: start from `base` (the rest pose when None or missing)
     and, in order, dissolve each part's masked columns in by ``α = clip(weight)·w_part``
     (α = 1 replaces them). Unmasked columns keep the base (or an earlier part)."""
@@ -581,6 +597,9 @@ def combine(layout: PoseLayout, base: Pose | None, wbase, parts: Sequence[Combin
             continue
         full = bool((alpha >= 1.0).all())
         fc, qc = part.mask.floats, part.mask.quats
+        if not full and kernels is not None and part.pose is not result and \
+                kernels.combine_part(layout, result, part.pose, fc, qc, alpha.astype(dtype)):
+            continue
         if fc.size:
             if full:
                 for run in _runs(part.mask, "floats"):

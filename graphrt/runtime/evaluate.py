@@ -243,12 +243,13 @@ def _evaluate_op(st: RuntimeState, op, rows: np.ndarray, sub, env: Env, poses, w
         ins = [(rest, np.zeros(m)) if p is None else (p, w) for p, w in ins]
     f = [_sl(x, sub) for x in facts]
     k = op.kind
+    kern = st.kernels
     if k == "dissolve":
         (a, wa), (b, wb) = ins
-        return blend.dissolve(layout, a, wa, b, wb, f[0])
+        return blend.dissolve(layout, a, wa, b, wb, f[0], kernels=kern)
     if k == "add":
         (a, wa), (b, wb) = ins
-        return blend.add(layout, a, wa, b, wb)
+        return blend.add(layout, a, wa, b, wb, kernels=kern)
     if k == "subtract":
         (a, wa), (b, wb) = ins
         return blend.subtract(layout, a, wa, b, wb)
@@ -257,16 +258,16 @@ def _evaluate_op(st: RuntimeState, op, rows: np.ndarray, sub, env: Env, poses, w
         return blend.scale(layout, a, wa, f[0])
     if k == "add_scale":
         (a, wa), (b, wb) = ins
-        return blend.add_scale(layout, a, wa, b, wb, f[0])
+        return blend.add_scale(layout, a, wa, b, wb, f[0], kernels=kern)
     if k in ("bilinear", "trilinear"):
-        return blend.multilinear(layout, [p for p, _ in ins], [w for _, w in ins], f)
+        return blend.multilinear(layout, [p for p, _ in ins], [w for _, w in ins], f, kernels=kern)
     if k == "blendspace":
-        return blend.weighted(layout, [p for p, _ in ins], [w for _, w in ins], f[0])
+        return blend.weighted(layout, [p for p, _ in ins], [w for _, w in ins], f[0], kernels=kern)
     if k == "combine":
         base, wbase = (ins[0] if op.has_base else (None, None))
         parts_in = ins[1:] if op.has_base else ins
         parts = [blend.CombinePart(p, w, op.masks[i], f[i]) for i, (p, w) in enumerate(parts_in)]
-        return blend.combine(layout, base, wbase, parts)
+        return blend.combine(layout, base, wbase, parts, kernels=kern)
     if k == "mirror":
         (a, wa), = ins
         return blend.mirror(layout, a, wa)
@@ -288,7 +289,7 @@ def sample_player(st: RuntimeState, pid: int, rows: np.ndarray) -> tuple[Pose, n
     # scope evaluation; the root output is copied before it leaves, `evaluate_scope`).
     m = rows.shape[0]
     buf = _buffer(st, ("player", pid), m, (g.layout.num_floats,), (g.layout.num_quats, 4), st.dtype)
-    pose = clip.clip.evaluate(clip.clip.start + t, dtype=st.dtype, out=buf)
+    pose = clip.clip.evaluate(clip.clip.start + t, dtype=st.dtype, out=buf, kernels=st.kernels)
     floats, quats = pose.floats, pose.quats
     delta = st.p_delta.get(pid)
     if delta is not None:
@@ -365,7 +366,7 @@ def evaluate_machine(st: RuntimeState, mid: int, rows: np.ndarray) -> tuple[Pose
             u = fade_weight(st, mid, rows[f])
             a = Pose(src_pose.floats[f], src_pose.quats[f])
             b = Pose(out.floats[f], out.quats[f])
-            mixed, wm = blend.dissolve(layout, a, src_w[f], b, w_out[f], u)
+            mixed, wm = blend.dissolve(layout, a, src_w[f], b, w_out[f], u, kernels=st.kernels)
             out.floats[f] = mixed.floats
             out.quats[f] = mixed.quats
             w_out[f] = wm

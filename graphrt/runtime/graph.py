@@ -10,6 +10,8 @@ serves any number of instance sets: ``graph.instantiate(count)``.
 """
 from __future__ import annotations
 
+import dataclasses
+
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -119,6 +121,7 @@ class CompiledGraph:
     diagnostics: tuple[Diagnostic, ...] = ()
     machine_index: Mapping[str, int] = field(default_factory=dict)
     advance_plans: tuple = ()             # graphrt.runtime.advance.AdvancePlan per scope
+    backend: str | None = None            # default kernel backend of its instance sets (None: $GRAPHRT_BACKEND or numpy)
 
     @property
     def root(self) -> Scope:
@@ -147,29 +150,38 @@ class CompiledGraph:
             known = ", ".join(self.machine_index) or "none"
             raise KeyError(f"no state machine at {path!r}; machines: {known}") from None
 
-    def instantiate(self, count: int = 1, seed: int | None = None, *, prune: bool = True):
-        """A new `InstanceSet` of `count` characters at their initial states."""
+    def instantiate(self, count: int = 1, seed: int | None = None, *, prune: bool = True,
+                    backend: str | None = None):
+        """A new `InstanceSet` of `count` characters at their initial states; `backend`
+        ("numpy", "numba", "auto"; None: this graph's) does the arithmetic."""
         from .instances import InstanceSet
-        return InstanceSet(self, count, seed=seed, prune=prune)
+        return InstanceSet(self, count, seed=seed, prune=prune, backend=backend)
 
 
 # -- loading -------------------------------------------------------------------------------
 
 def load(path: str | os.PathLike, roots: Sequence[str | os.PathLike] = (), dtype=np.float64,
-         strict: bool = False) -> CompiledGraph:
+         strict: bool = False, backend: str | None = None) -> CompiledGraph:
     """Validate and compile the graph at `path`.
 
     Raises `GraphError` listing every problem when the document has errors (or, with
     `strict=True`, warnings). `roots` are extra folders the document may read assets from.
+    `backend` ("numpy", "numba" or "auto") is the default kernel backend of the graph's
+    instance sets (graphrt.runtime.backend); it is checked here, so a missing numba fails
+    at load, not at the first update.
     """
+    from .backend import resolve
+    if backend is not None:
+        backend = resolve(backend)
     from ..compile.validate import validate_file
     result = validate_file(path, roots)
     diags = list(result.diagnostics)
     bad = [d for d in diags if d.is_error or strict]
     if bad:
         raise GraphError(bad)
-    return compile_graph(result.document, result.rig, result.clips, dtype=dtype,
-                         source=str(path), diagnostics=diags)
+    graph = compile_graph(result.document, result.rig, result.clips, dtype=dtype,
+                          source=str(path), diagnostics=diags)
+    return graph if backend is None else dataclasses.replace(graph, backend=backend)
 
 
 def compile_graph(document: m.GraphDocument, rig: Rig, clips: Mapping[str, Clip], *,

@@ -25,6 +25,10 @@ the new rate counts from the update before: t_k = t_j + (k − j)·dt' (j the la
 with the old dt), so a constant rate never accumulates rounding.
 
 Frames: the arrays of a `Frame` belong to the caller (new arrays every update).
+
+Backend: `backend="numba"` (or ``"auto"``, or ``$GRAPHRT_BACKEND``) computes clip
+sampling and the blend arithmetic with the compiled kernels of `graphrt.fast`; the
+results agree with the numpy reference to rounding (graphrt.runtime.backend).
 """
 from __future__ import annotations
 
@@ -36,6 +40,7 @@ import numpy as np
 from ..pose import Pose
 from . import machines as mach
 from .advance import advance_scope, reset_players
+from .backend import kernels_for
 from .evaluate import evaluate_scope
 from .events import ENTER, EXIT, EXTERNAL, MOVER, DEFERRED, FrameEvents, frame_events
 from .mover import MoverConfig, MoverState, matrices, step as mover_step
@@ -65,13 +70,17 @@ class Frame:
 class InstanceSet:
     """`count` instances of a compiled graph (see the module docstring)."""
 
-    def __init__(self, graph, count: int, seed: int | None = None, *, prune: bool = True):
+    def __init__(self, graph, count: int, seed: int | None = None, *, prune: bool = True,
+                 backend: str | None = None):
         self.graph = graph
         self.count = int(count)
         self.prune = bool(prune)
         self.rng = np.random.default_rng(seed)
         self._st = RuntimeState(graph, self.count)
         self._st.prune = self.prune
+        # The kernel backend (graphrt.runtime.backend): None asks the graph's, then $GRAPHRT_BACKEND.
+        self._st.kernels = kernels_for(backend if backend is not None else getattr(graph, "backend", None))
+        self.backend = "numpy" if self._st.kernels is None else self._st.kernels.name
         self._st.launch_fn = self._launch
         self._mover_cfg = MoverConfig.from_spec(graph.mover.spec) if graph.mover is not None else None
         self._launches = np.full(self.count, np.nan)

@@ -82,6 +82,7 @@ class RuntimeState:
         self.t0 = 0.0                      # start of the update being computed
         self.dt = 0.0
         self.prune = True
+        self.kernels = None                # graphrt.runtime.backend.Kernels; None: numpy reference
         self.all_idx = np.arange(n)
         # Offsets 0 and "not passive" for every instance (read-only: shared by every update).
         self.zeros = np.zeros(n)
