@@ -51,6 +51,7 @@ class Row:
     states: dict[str, float] = field(default_factory=dict)   # share of instances per state
     shares: dict[str, float] | None = None                    # phase shares (graphrt rows)
     naive_ratio: float | None = None   # naive µs / graphrt µs at this count, same run
+    backend: str = "numpy"             # kernel backend (graphrt.runtime.backend)
 
     def as_dict(self) -> dict:
         return asdict(self)
@@ -72,9 +73,9 @@ def import_runtime() -> None:
     import graphrt.runtime.instances  # noqa: F401
 
 
-def load(path: str | Path, dtype: str = "float64"):
+def load(path: str | Path, dtype: str = "float64", backend: str = "numpy"):
     import graphrt
-    return graphrt.load(path, dtype=np.dtype(dtype))
+    return graphrt.load(path, dtype=np.dtype(dtype), backend=backend)
 
 
 def time_load(path: str | Path, repeats: int = 3, dtype: str = "float64") -> dict:

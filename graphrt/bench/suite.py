@@ -30,6 +30,7 @@ LARGE_COUNT = 100_000
 class BenchConfig:
     counts: Sequence[int] = DEFAULT_COUNTS
     dtypes: Sequence[str] = ("float64",)
+    backends: Sequence[str] = ("numpy",)   # kernel backends (graphrt.runtime.backend), each a set of rows
     frames: int = 60                 # timed updates per run
     repeats: int = 5                 # runs per row (the median is reported)
     warmup: int = 60                 # updates before timing (spreads the states)
@@ -83,11 +84,12 @@ def run_benchmark(config: BenchConfig, progress: Callable[[str], None] | None = 
         load = measure.time_load(path, config.load_repeats)
         say(f"load + compile: first {load['first_ms']:.0f} ms, then {load['median_ms']:.0f} ms")
         rows: list[dict] = []
-        for dtype in config.dtypes:
-            graph = measure.load(path, dtype)
+        for backend, dtype in ((b, d) for b in config.backends for d in config.dtypes):
+            graph = measure.load(path, dtype, backend)
+            # The first updates compile the numba kernels (cached on disk afterwards).
             per_instance, scratch = measure._slopes(graph, (256, 512))
             for n in config.counts:
-                say(f"{dtype} N={n}: batched")
+                say(f"{backend} {dtype} N={n}: batched")
                 row = measure.time_crowd(graph, n, config.frames, config.repeats, config.warmup, config.seed)
                 row.bytes_per_instance = per_instance
                 row.scratch_bytes_per_instance = scratch
@@ -96,17 +98,33 @@ def run_benchmark(config: BenchConfig, progress: Callable[[str], None] | None = 
                 naive_row = None
                 if config.naive and n <= config.naive_max:
                     frames, warmup = _naive_plan(n, config)
-                    say(f"{dtype} N={n}: naive ({frames} frames)")
+                    say(f"{backend} {dtype} N={n}: naive ({frames} frames)")
                     naive_row = measure.time_naive(graph, n, frames, warmup, config.seed)
                     naive_row.bytes_per_instance = per_instance_naive(graph)
                     ratio = naive_row.us_per_char_frame / row.us_per_char_frame
                     naive_row.naive_ratio = row.naive_ratio = ratio
+                row.backend = graph.backend or "numpy"
+                if naive_row is not None:
+                    naive_row.backend = row.backend
                 rows.append(row.as_dict())
                 if naive_row is not None:
                     rows.append(naive_row.as_dict())
+    _numpy_ratios(rows)
     machine = machine_info()
     machine["allocator_tuned"] = tuned
+    if "numba" in config.backends:
+        import numba
+        machine["numba"] = numba.__version__
     return {"rows": rows, "load": load, "machine": machine, "config": asdict(config)}
+
+
+def _numpy_ratios(rows: list[dict]) -> None:
+    """Each row of another backend gets ``numpy_ratio``: the numpy row's µs (same mode,
+    count and dtype, same run) divided by its own."""
+    ref = {(r["mode"], r["count"], r["dtype"]): r["us_per_char_frame"] for r in rows if r["backend"] == "numpy"}
+    for r in rows:
+        base = ref.get((r["mode"], r["count"], r["dtype"]))
+        r["numpy_ratio"] = None if base is None or r["backend"] == "numpy" else base / r["us_per_char_frame"]
 
 
 def per_instance_naive(graph) -> float:
@@ -119,17 +137,18 @@ def per_instance_naive(graph) -> float:
 
 def format_table(result: dict) -> str:
     """The rows as an aligned text table, with the load time and the machine."""
-    head = ["mode", "N", "dtype", "µs/char-frame", "cpu µs", "ms/frame", "bytes/inst", "×naive",
+    head = ["mode", "backend", "N", "dtype", "µs/char-frame", "cpu µs", "ms/frame", "bytes/inst", "×naive", "×numpy",
             "sample", "blend", "machines", "players", "mover", "graph"]
     lines = []
     for r in result["rows"]:
         shares = r.get("shares") or {}
         ratio = r.get("naive_ratio")
         lines.append([
-            r["mode"], f"{r['count']:,}", r["dtype"], f"{r['us_per_char_frame']:.2f}",
+            r["mode"], r.get("backend", "numpy"), f"{r['count']:,}", r["dtype"], f"{r['us_per_char_frame']:.2f}",
             f"{r.get('cpu_us_per_char_frame', 0.0):.2f}",
             f"{r['ms_per_frame']:.3f}", f"{r['bytes_per_instance']:.0f}",
             "" if ratio is None else f"{ratio:.1f}",
+            "" if r.get("numpy_ratio") is None else f"{r['numpy_ratio']:.1f}",
             *(f"{100 * shares[k]:.0f}%" if k in shares else "" for k in
               ("sampling", "blending", "machines", "players", "mover", "graph")),
         ])
@@ -143,6 +162,7 @@ def format_table(result: dict) -> str:
     m = result.get("machine", {})
     if m:
         env = ", ".join(f"{k}={v}" for k, v in m.get("env", {}).items()) or "none"
+        numba = f", numba {m['numba']}" if m.get("numba") else ""
         out.append(f"machine: {m.get('cpu')} ({m.get('cores')} cores), Python {m.get('python')}, "
-                   f"numpy {m.get('numpy')}; env: {env}; allocator tuned: {m.get('allocator_tuned', False)}")
+                   f"numpy {m.get('numpy')}{numba}; env: {env}; allocator tuned: {m.get('allocator_tuned', False)}")
     return "\n".join(out)

@@ -26,6 +26,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="loads of the reference graph timed after the first (default 3)")
     parser.add_argument("--dtype", action="append", choices=("float64", "float32"),
                         help="pose dtype (repeatable; default float64)")
+    parser.add_argument("--backend", action="append", choices=("numpy", "numba", "auto"),
+                        help="kernel backend (repeatable; default numpy; numba needs graphrt[fast])")
     parser.add_argument("--no-naive", action="store_true", help="skip the naive per-character baseline")
     parser.add_argument("--no-shares", action="store_true", help="skip the phase shares pass")
     parser.add_argument("--write", metavar="DIR", help="write the reference graph and assets into DIR and keep them")
@@ -45,7 +47,14 @@ def run(args: argparse.Namespace) -> int:
         print("graphrt bench: --count, --frames and --repeats must be positive, --warmup not negative",
               file=sys.stderr)
         return 2
-    config = BenchConfig(counts=tuple(counts), dtypes=tuple(args.dtype or ("float64",)), frames=args.frames,
+    from graphrt.runtime.backend import resolve
+    try:
+        backends = tuple(dict.fromkeys(resolve(b) for b in (args.backend or ("numpy",))))
+    except ImportError as exc:
+        print(f"graphrt bench: {exc}", file=sys.stderr)
+        return 1
+    config = BenchConfig(counts=tuple(counts), dtypes=tuple(args.dtype or ("float64",)), backends=backends,
+                         frames=args.frames,
                          repeats=args.repeats, warmup=args.warmup, naive=not args.no_naive,
                          shares=not args.no_shares, folder=args.write,
                          load_repeats=max(0, args.load_repeats), tune_allocator=args.tune_allocator)

@@ -40,6 +40,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "state path as the summary shows it, e.g. air/float) "
                              "and what each waited for")
     parser.add_argument("--dtype", choices=sorted(FLOAT_DTYPES), default="float64", help="pose dtype")
+    parser.add_argument("--backend", choices=("numpy", "numba", "auto"), default=None,
+                        help="kernel backend (default numpy or $GRAPHRT_BACKEND; numba needs graphrt[fast])")
 
 
 def _usage(message: str) -> int:
@@ -94,7 +96,7 @@ def run(args: argparse.Namespace) -> int:
         return _usage(f"no such file: {args.graph}")
 
     try:
-        graph = graphrt.load(args.graph, roots=args.root, dtype=FLOAT_DTYPES[args.dtype])
+        graph = graphrt.load(args.graph, roots=args.root, dtype=FLOAT_DTYPES[args.dtype], backend=args.backend)
     except GraphrtError as err:
         for d in err.errors:
             print(d.format(), file=sys.stderr)
@@ -103,6 +105,8 @@ def run(args: argparse.Namespace) -> int:
                   f"`graphrt convert {args.graph} --rig FILE --clips DIR -o GRAPH.yaml` makes a graph of it",
                   file=sys.stderr)
         return 1
+    except ImportError as err:        # --backend numba without numba installed
+        return _problem(str(err))
     crowd = graph.instantiate(args.count)
     try:
         for name, value in sets:
