@@ -1,0 +1,309 @@
+"""graphrt.fast.sampling (numba) against the numpy reference `group.sample_into`.
+
+Every case builds real packs (`FloatPack.build` / `QuatPack.build`), samples each group
+with both backends and compares: float64 within 1e-12 (floats relative), float32 within
+2e-6. Blocks are filled with NaN first, so an element the kernel forgets to write fails.
+"""
+from __future__ import annotations
+
+import warnings
+
+import numba  # noqa: F401  (a test dependency: a missing numba must fail, not skip)
+import numpy as np
+import pytest
+from conftest import shared_file
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from graphrt.clip import FloatTrack, Interpolation, QuatTrack
+from graphrt.fast.sampling import sample_float_group, sample_quat_group
+from graphrt.formats import bvh, gltf
+from graphrt.sampling import FloatPack, QuatPack, _Workspace
+
+I = Interpolation
+MODES = [I.LINEAR, I.STEP, I.CUBICSPLINE]
+DTYPES = [np.float64, np.float32]
+LAYOUTS = ["contiguous", "component-major", "strided"]
+
+
+# -- helpers ----------------------------------------------------------------------------
+def reference(group, t: np.ndarray, shape: tuple, dtype) -> np.ndarray:
+    block = np.empty((t.shape[0],) + shape, dtype=dtype)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)     # NaN times: numpy's cast warns
+        group.sample_into(t, block, _Workspace())
+    return block
+
+
+def empty_block(n: int, shape: tuple, dtype, layout: str) -> np.ndarray:
+    """A NaN-filled (n, *shape) block: C order, component-major (the last axis
+    outermost in memory, as the runtime's (4, B, N) quaternion buffers) or a strided
+    slice of a larger array."""
+    if layout == "contiguous":
+        block = np.empty((n,) + shape, dtype=dtype)
+    elif layout == "component-major":
+        block = np.empty(shape[-1:] + (n,) + shape[:-1], dtype=dtype)
+        block = np.moveaxis(block, 0, -1)
+    else:
+        block = np.empty((2 * n + 1,) + tuple(2 * s for s in shape), dtype=dtype)
+        block = block[(slice(1, None, 2),) + (slice(None, None, 2),) * len(shape)]
+    block[...] = np.nan
+    assert block.shape == (n,) + shape
+    return block
+
+
+def fast(group, t: np.ndarray, shape: tuple, dtype, layout: str = "contiguous") -> np.ndarray:
+    block = empty_block(t.shape[0], shape, dtype, layout)
+    kernel = sample_quat_group if len(shape) == 2 else sample_float_group
+    assert kernel(group, t, block) is True
+    return block
+
+
+def assert_close_floats(got: np.ndarray, want: np.ndarray, dtype) -> None:
+    tol = 1e-12 if np.dtype(dtype) == np.float64 else 2e-6
+    scale = max(1.0, float(np.nanmax(np.abs(want)))) if want.size else 1.0
+    np.testing.assert_allclose(got, want, rtol=tol, atol=tol * scale, equal_nan=True)
+
+
+def assert_close_quats(got: np.ndarray, want: np.ndarray, dtype) -> None:
+    tol = 1e-12 if np.dtype(dtype) == np.float64 else 2e-6
+    np.testing.assert_allclose(got, want, rtol=0, atol=tol, equal_nan=True)
+
+
+def check_pack(pack, t: np.ndarray, layout: str = "contiguous") -> int:
+    """Every group of a pack, both backends at times t; returns the number of groups."""
+    quats = isinstance(pack, QuatPack)
+    for group in pack.groups:
+        shape = (group.width, 4) if quats else (group.width,)
+        want = reference(group, t, shape, pack.dtype)
+        got = fast(group, t, shape, pack.dtype, layout)
+        (assert_close_quats if quats else assert_close_floats)(got, want, pack.dtype)
+    return len(pack.groups)
+
+
+def probe_times(times: np.ndarray, rng: np.random.Generator, n_random: int = 50) -> np.ndarray:
+    """Before, after, exactly at and one ulp either side of every key, midway, random."""
+    times = np.asarray(times, dtype=np.float64)
+    span = max(float(times[-1] - times[0]), 1.0)
+    parts = [times, np.nextafter(times, -np.inf), np.nextafter(times, np.inf),
+             np.array([times[0] - span, times[0] - 1e-9, times[-1] + 1e-9, times[-1] + span, -np.inf, np.inf]),
+             rng.uniform(times[0] - 0.1 * span, times[-1] + 0.1 * span, n_random)]
+    if times.shape[0] > 1:
+        parts.append(times[:-1] + 0.5 * np.diff(times))
+    return np.concatenate(parts)
+
+
+def unit(q: np.ndarray) -> np.ndarray:
+    return q / np.linalg.norm(q, axis=-1, keepdims=True)
+
+
+def key_times(kind: str, k: int, rng: np.random.Generator) -> np.ndarray:
+    if kind == "uniform":
+        return 0.25 + np.arange(k) / 30.0                    # BVH-like: frame i at i·Δt
+    if kind == "jittered":                                   # uniform within the tolerance
+        step = 0.04
+        jitter = rng.uniform(-0.2, 0.2, k) * step
+        jitter[[0, -1]] = 0.0
+        return -1.0 + step * np.arange(k) + jitter
+    return np.cumsum(rng.uniform(0.001, 0.3, k)) - 0.5       # no pattern
+
+
+def float_tracks(times: np.ndarray, mode: I, width: int, rng: np.random.Generator) -> list[FloatTrack]:
+    k = times.shape[0]
+    cubic = mode is I.CUBICSPLINE
+    return [FloatTrack(f"c{j}", times, rng.normal(size=k) * 10.0 ** rng.integers(-2, 3), mode,
+                       rng.normal(size=k) if cubic else None, rng.normal(size=k) if cubic else None)
+            for j in range(width)]
+
+
+def quat_tracks(times: np.ndarray, mode: I, width: int, rng: np.random.Generator) -> list[QuatTrack]:
+    """Smooth-ish rotations (as clips are) with some exact repeats and sign flips."""
+    k = times.shape[0]
+    out = []
+    for j in range(width):
+        q = unit(np.array([1.0, 0.0, 0.0, 0.0]) + np.cumsum(rng.normal(size=(k, 4)) * 0.3, axis=0))
+        if k > 2:
+            q[1] = q[0]                    # equal keys: θ = 0
+            q[2] = -q[1]                   # antipodal: the short way is no motion
+        if mode is I.CUBICSPLINE:
+            out.append(QuatTrack(f"q{j}", times, q, mode, rng.normal(size=(k, 4)) * 0.2,
+                                 rng.normal(size=(k, 4)) * 0.2))
+        else:
+            out.append(QuatTrack(f"q{j}", times, q, mode))
+    return out
+
+
+# -- synthetic tracks ---------------------------------------------------------------------
+@pytest.mark.parametrize("layout", LAYOUTS)
+@pytest.mark.parametrize("dtype", DTYPES)
+@pytest.mark.parametrize("spacing", ["uniform", "jittered", "irregular"])
+@pytest.mark.parametrize("mode", MODES)
+def test_floats_match_numpy(mode, spacing, dtype, layout):
+    rng = np.random.default_rng([MODES.index(mode), len(spacing)])
+    times = key_times(spacing, 40, rng)
+    pack = FloatPack.build(float_tracks(times, mode, 7, rng), dtype=dtype)
+    assert (pack.groups[0].segments.uniform_step > 0) == (spacing != "irregular")
+    assert check_pack(pack, probe_times(times, rng), layout) == 1
+
+
+@pytest.mark.parametrize("layout", LAYOUTS)
+@pytest.mark.parametrize("dtype", DTYPES)
+@pytest.mark.parametrize("spacing", ["uniform", "jittered", "irregular"])
+@pytest.mark.parametrize("mode", MODES)
+def test_quats_match_numpy(mode, spacing, dtype, layout):
+    rng = np.random.default_rng([MODES.index(mode), len(spacing), 1])
+    times = key_times(spacing, 40, rng)
+    pack = QuatPack.build(quat_tracks(times, mode, 9, rng), dtype=dtype)
+    assert (pack.groups[0].segments.uniform_step > 0) == (spacing != "irregular")
+    assert check_pack(pack, probe_times(times, rng), layout) == 1
+
+
+@pytest.mark.parametrize("dtype", DTYPES)
+@pytest.mark.parametrize("mode", MODES)
+def test_at_key_times_the_value_is_the_key(mode, dtype):
+    """Exactly at every key time (also with BVH's i·Δt times) the key's value itself."""
+    rng = np.random.default_rng(7)
+    times = np.arange(61) * (1.0 / 120.0)
+    q = quat_tracks(times, mode, 5, rng)
+    f = float_tracks(times, mode, 5, rng)
+    group = QuatPack.build(q, dtype=dtype).groups[0]
+    got = fast(group, times, (5, 4), dtype)
+    keys = unit(np.stack([t.values for t in q], axis=1))
+    tol = 1e-12 if dtype == np.float64 else 2e-6
+    np.testing.assert_allclose(np.abs(np.sum(got * keys, axis=-1)), 1.0, atol=tol)
+    got = fast(FloatPack.build(f, dtype=dtype).groups[0], times, (5,), dtype)
+    np.testing.assert_allclose(got, np.stack([t.values for t in f], axis=1), rtol=tol, atol=tol)
+
+
+@pytest.mark.parametrize("dtype", DTYPES)
+@pytest.mark.parametrize("mode", MODES)
+def test_single_key_tracks_are_constant(mode, dtype):
+    rng = np.random.default_rng(3)
+    t = np.array([-5.0, 0.0, 1.0, 1.5, 100.0])
+    q = [QuatTrack(f"q{j}", np.array([1.0]), rng.normal(size=(1, 4)), mode,
+                   np.zeros((1, 4)), np.zeros((1, 4))) for j in range(3)]
+    f = [FloatTrack(f"f{j}", np.array([1.0]), rng.normal(size=1), mode, np.zeros(1), np.zeros(1)) for j in range(3)]
+    for pack in (QuatPack.build(q, dtype=dtype), FloatPack.build(f, dtype=dtype)):
+        for layout in LAYOUTS:
+            check_pack(pack, t, layout)
+    got = fast(QuatPack.build(q, dtype=dtype).groups[0], t, (3, 4), dtype)
+    want = unit(np.stack([x.values[0] for x in q]))
+    np.testing.assert_allclose(got, np.broadcast_to(want, got.shape), atol=2e-7)
+
+
+@pytest.mark.parametrize("dtype", DTYPES)
+def test_two_key_groups_and_mixed_packs(dtype):
+    """Packs of several groups (different key times, modes, one-key and two-key tracks)."""
+    rng = np.random.default_rng(11)
+    a, b = key_times("uniform", 2, rng), key_times("irregular", 5, rng)
+    f = (float_tracks(a, I.LINEAR, 2, rng) + float_tracks(b, I.STEP, 3, rng)
+         + float_tracks(b, I.CUBICSPLINE, 2, rng) + float_tracks(np.array([0.1]), I.LINEAR, 2, rng))
+    q = (quat_tracks(a, I.LINEAR, 2, rng) + quat_tracks(b, I.STEP, 2, rng)
+         + quat_tracks(b, I.CUBICSPLINE, 2, rng) + quat_tracks(b, I.LINEAR, 3, rng))
+    t = np.concatenate([probe_times(a, rng), probe_times(b, rng)])
+    assert check_pack(FloatPack.build(f, dtype=dtype), t) == 4
+    assert check_pack(QuatPack.build(q, dtype=dtype), t, "component-major") == 4
+
+
+@pytest.mark.parametrize("dtype", DTYPES)
+def test_slerp_edge_cases(dtype):
+    """Equal keys, antipodal keys (no motion the short way), a 180° rotation between keys
+    (θ = π/2, the polynomial's end), tiny angles; at u = 0, 1 and between."""
+    times = np.array([0.0, 1.0, 2.0, 3.0, 4.0, 5.0])
+    q0 = unit(np.array([0.3, -0.5, 0.2, 0.7]))
+    perp = unit(np.array([-0.5, -0.3, 0.7, -0.2]))              # q0 · perp = 0
+    tiny = unit(q0 + 1e-9 * perp)
+    keys = np.stack([q0, q0, -q0, perp, tiny, -tiny])
+    track = QuatTrack("edge", times, keys, I.LINEAR)
+    t = np.concatenate([times, np.linspace(-1.0, 6.0, 141)])
+    group = QuatPack.build([track], dtype=dtype).groups[0]
+    got = fast(group, t, (1, 4), dtype)
+    assert_close_quats(got, reference(group, t, (1, 4), dtype), dtype)
+    np.testing.assert_allclose(np.linalg.norm(got, axis=-1), 1.0, atol=1e-12 if dtype == np.float64 else 1e-6)
+    mid = fast(group, np.array([0.5, 1.5, 4.5]), (1, 4), dtype)[:, 0]
+    np.testing.assert_allclose(np.abs(mid @ q0), 1.0, atol=1e-6)   # equal and antipodal: no motion
+    np.testing.assert_allclose(abs(fast(group, np.array([2.5]), (1, 4), dtype)[0, 0] @ q0), np.sqrt(0.5), atol=1e-6)
+
+
+def test_nan_times_land_where_numpy_puts_them():
+    rng = np.random.default_rng(5)
+    t = np.array([np.nan, 0.5, np.nan])
+    for spacing in ("uniform", "irregular"):
+        times = key_times(spacing, 6, rng)
+        for mode in MODES:
+            check_pack(FloatPack.build(float_tracks(times, mode, 3, rng)), t)
+            check_pack(QuatPack.build(quat_tracks(times, mode, 3, rng)), t)
+
+
+def test_empty_batch():
+    rng = np.random.default_rng(0)
+    times = key_times("uniform", 4, rng)
+    group = QuatPack.build(quat_tracks(times, I.LINEAR, 2, rng)).groups[0]
+    assert sample_quat_group(group, np.zeros(0), np.empty((0, 2, 4))) is True
+
+
+def test_unsupported_cases_leave_the_block_alone():
+    rng = np.random.default_rng(0)
+    times = key_times("uniform", 4, rng)
+    qg = QuatPack.build(quat_tracks(times, I.LINEAR, 2, rng)).groups[0]
+    fg = FloatPack.build(float_tracks(times, I.LINEAR, 2, rng)).groups[0]
+    t = np.array([0.3, 0.4])
+    cases = [(qg, t, np.full((2, 2, 4), 7.0, np.float32)),       # block dtype != tables
+             (qg, t, np.full((3, 2, 4), 7.0)),                   # wrong row count
+             (qg, t.astype(np.float32), np.full((2, 2, 4), 7.0)),
+             (fg, t, np.full((2, 3), 7.0)),
+             (fg, t[:, None], np.full((2, 2), 7.0))]
+    for group, times_, block in cases:
+        kernel = sample_quat_group if block.ndim == 3 else sample_float_group
+        assert kernel(group, times_, block) is False
+        assert np.all(block == 7.0)
+
+
+@settings(max_examples=40, deadline=None)
+@given(k=st.integers(1, 12), uniform=st.booleans(), mode=st.sampled_from(MODES),
+       dtype=st.sampled_from(DTYPES), seed=st.integers(0, 2**31))
+def test_random_packs(k, uniform, mode, dtype, seed):
+    rng = np.random.default_rng(seed)
+    times = key_times("uniform" if uniform else "irregular", k, rng)
+    t = probe_times(times, rng, 20)
+    check_pack(FloatPack.build(float_tracks(times, mode, 3, rng), dtype=dtype), t)
+    check_pack(QuatPack.build(quat_tracks(times, mode, 3, rng), dtype=dtype), t, "component-major")
+
+
+# -- real clips -------------------------------------------------------------------------
+GLTF = ["CesiumMan.gltf", "Fox.glb", "InterpolationTest.glb", "RiggedFigure.gltf", "RiggedSimple.gltf",
+        "SimpleSkin.gltf"]
+BVH = ["002_03.bvh", "02_01.bvh", "102_01.bvh", "131_01.bvh", "131_03.bvh", "cmu_12_01_walk.bvh"]
+
+
+def check_clip(clip, rng: np.random.Generator) -> tuple[int, int]:
+    """Every group of both packs of a clip's sampling plans, both dtypes; returns the
+    numbers of float and quaternion groups."""
+    counts = (0, 0)
+    for dtype in DTYPES:
+        plan = clip._plan(dtype)
+        t = np.concatenate([probe_times(np.array([clip.start, clip.end]), rng, 100)]
+                           + [np.asarray(g.segments.times) for pack in (plan.sampled, plan.quat_pack)
+                              if pack is not None for g in pack.groups])
+        n_f = 0 if plan.sampled is None else check_pack(plan.sampled, t, "strided")
+        n_q = 0 if plan.quat_pack is None else check_pack(plan.quat_pack, t, "component-major")
+        counts = (n_f, n_q)
+    return counts
+
+
+@pytest.mark.parametrize("name", GLTF)
+def test_gltf_clips(name):
+    path = shared_file(f"gltf/{name}")
+    rng = np.random.default_rng(1)
+    groups = [check_clip(gltf.load_clip(path, animation=a), rng) for a in range(len(gltf.animation_names(path)))]
+    assert sum(f + q for f, q in groups) > 0
+
+
+@pytest.mark.parametrize("name", BVH)
+def test_bvh_clips(name):
+    path = shared_file(f"bvh/{name}")
+    rng = np.random.default_rng(2)
+    n_f, n_q = check_clip(bvh.load_clip(path), rng)
+    assert n_f >= 1 and n_q == 0
+    n_f, n_q = check_clip(bvh.load_clip(path, quaternions=True), rng)
+    assert n_q >= 1
