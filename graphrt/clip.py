@@ -105,7 +105,8 @@ class Clip:
         return self.end - self.start
 
     # -- evaluation --------------------------------------------------------------------
-    def evaluate(self, times, dtype=DEFAULT_DTYPE, out: Pose | None = None, *, kernels=None) -> Pose:
+    def evaluate(self, times, dtype=DEFAULT_DTYPE, out: Pose | None = None, *, kernels=None,
+                 rows: np.ndarray | None = None) -> Pose:
         """The clip's pose at each of `times` (seconds, source time; a scalar or (T,)):
         a `Pose` with batch axis T in this clip's layout.
 
@@ -118,12 +119,21 @@ class Clip:
         `out` (a Pose of len(times) rows in `dtype`) receives the result instead of new
         arrays: a caller that samples every frame reuses its buffers. `kernels`
         (graphrt.runtime.backend.Kernels) samples the tracks it supports in compiled code.
+        With `rows` (len(times),) the pose at times[i] goes to row rows[i] of `out` (which
+        is then required) and the other rows are left as they are.
         """
         dtype = np.dtype(dtype)
         plan = self._plan(dtype)
         t = np.asarray(times, dtype=np.float64).reshape(-1)
         if self.wrap == "cycle":
             t = self.wrap_times(t)
+        if rows is not None:
+            out.floats[rows] = plan.sample_floats(t, None, kernels)
+            if plan.quats_whole and out.quats.dtype == plan.dtype:
+                plan.quat_pack.sample(t, out.quats, kernels=kernels, rows=rows)
+            else:
+                out.quats[rows] = plan.sample_quats(t, None, kernels)
+            return out
         if out is not None and out.floats.dtype == dtype == plan.dtype and out.quats.dtype == dtype:
             plan.sample_floats(t, out.floats, kernels)
             plan.sample_quats(t, out.quats, kernels)

@@ -408,10 +408,15 @@ class QuatPack:
                                      tuple(cast(x) for x in tables), cast(angles), cast(inv_sin), cast(cot)))
         return cls(tuple(t.name for t in tracks), tuple(groups), dtype, _Workspace())
 
-    def sample(self, times: np.ndarray, out: np.ndarray | None = None, *, kernels=None) -> np.ndarray:
+    def sample(self, times: np.ndarray, out: np.ndarray | None = None, *, kernels=None,
+               rows: np.ndarray | None = None) -> np.ndarray:
         """Unit quaternions at `times` (T,): an array (T, n, 4) in track order.
-        `kernels` (graphrt.runtime.backend.Kernels) samples the groups it supports."""
+        `kernels` (graphrt.runtime.backend.Kernels) samples the groups it supports.
+        With `rows` (T,) the value at times[i] goes to out[rows[i]] (other rows untouched):
+        a pruned player writes straight into its op's full-batch buffer."""
         t = np.asarray(times, dtype=np.float64).reshape(-1)
+        if rows is not None:
+            return self._sample_rows(t, out, kernels, rows)
         if out is None:
             out = np.empty((t.shape[0], len(self.names), 4), dtype=self.dtype)
         for group in self.groups:
@@ -423,4 +428,11 @@ class QuatPack:
             if kernels is None or not kernels.sample_quat_group(group, t, block):
                 group.sample_into(t, block, self.workspace)
             _place(out, group.columns, block)
+        return out
+
+    def _sample_rows(self, t: np.ndarray, out: np.ndarray, kernels, rows: np.ndarray) -> np.ndarray:
+        if kernels is not None and len(self.groups) == 1 and self.groups[0].whole and \
+                kernels.sample_quat_group(self.groups[0], t, out, rows=rows):
+            return out
+        out[rows] = self.sample(t, kernels=kernels)
         return out

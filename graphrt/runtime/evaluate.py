@@ -122,6 +122,10 @@ def _evaluate_scope(st: RuntimeState, scope_id: int, rows: np.ndarray) -> tuple[
             if not sel.any():
                 continue
             sub = np.flatnonzero(sel)
+            if isinstance(op, PlayerOp):
+                # Sampled straight into the op's full-batch buffer: no gather, no scatter.
+                poses[i], weights[i] = sample_player_rows(st, op.player, rows, sub, (scope_id, i))
+                continue
         pose, w = _evaluate_op(st, op, rows, sub, env, poses, weights, facts[i], coefs[i])
         if sub is not None:
             pose, w = _scatter(st, (scope_id, i), pose, w, sub, n)
@@ -297,6 +301,28 @@ def sample_player(st: RuntimeState, pid: int, rows: np.ndarray) -> tuple[Pose, n
         floats[:, g.layout.mover_columns] = delta[rows]
     w = (~st.p_done[pid, rows]).astype(np.float64) if p.end == "stop" else np.ones(rows.shape[0])
     return Pose(floats, quats), w
+
+
+def sample_player_rows(st: RuntimeState, pid: int, rows: np.ndarray, sub: np.ndarray,
+                       key: tuple[int, int]) -> tuple[Pose, np.ndarray]:
+    """`sample_player` for rows `rows[sub]` only, written into rows `sub` of the op's
+    full-batch buffer (`_scatter`'s contract: other rows keep finite filler, weight 0)."""
+    g = st.graph
+    p = g.players[pid]
+    clip = g.clips[p.clip]
+    r = rows[sub]
+    t = st.p_time[pid, r]
+    if clip.clip.wrap != "cycle" and p.end == "loop":
+        t = st.p_loops[pid, r] * clip.duration + t
+    n = rows.shape[0]
+    full = _buffer(st, key, n, (g.layout.num_floats,), (g.layout.num_quats, 4), st.dtype)
+    clip.clip.evaluate(clip.clip.start + t, dtype=st.dtype, out=full, kernels=st.kernels, rows=sub)
+    delta = st.p_delta.get(pid)
+    if delta is not None:
+        full.floats[sub[:, None], g.layout.mover_columns] = delta[r]
+    w = np.zeros(n)
+    w[sub] = (~st.p_done[pid, r]) if p.end == "stop" else 1.0
+    return full, w
 
 
 def _pose_op(st: RuntimeState, op: PoseOp, rows: np.ndarray, env: Env) -> tuple[Pose, np.ndarray]:

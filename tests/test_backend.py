@@ -1,0 +1,159 @@
+"""Kernel backends (graphrt.runtime.backend): choosing one, the errors when it cannot be
+had, and — the point — that the numba backend computes the same frames as the numpy
+reference on every example graph, the runtime test graphs and the benchmark's crowd
+(fades, jumps, sync, additive, combine, mover), in float64 and float32.
+
+numba is a test dependency: these tests fail, not skip, without it.
+"""
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import graphrt
+import graphrt.fast
+from graphrt.bench.reference import write_reference_graph
+from graphrt.bench.workload import CrowdHost, Workload
+from graphrt.runtime import backend
+
+ROOT = Path(__file__).parent.parent
+DATA = Path(__file__).parent / "data" / "runtime"
+
+# How far the compiled kernels may drift from the reference over a whole run (they
+# round in another order; movers integrate the blended velocity over the frames).
+TOL = {np.dtype(np.float64): 1e-8, np.dtype(np.float32): 2e-3}
+
+
+def test_names_resolve(monkeypatch):
+    monkeypatch.delenv("GRAPHRT_BACKEND", raising=False)
+    assert backend.resolve(None) == "numpy"
+    assert backend.resolve("NumPy") == "numpy"
+    assert backend.resolve("numba") == "numba"
+    assert backend.resolve("auto") == "numba"          # numba is installed with the test extras
+    assert backend.kernels_for("numpy") is None
+    kern = backend.kernels_for("numba")
+    assert kern.name == "numba" and backend.kernels_for("auto") is kern
+
+
+def test_unknown_name_lists_the_choices():
+    with pytest.raises(ValueError, match="unknown backend 'cuda'; expected one of numpy, numba, auto"):
+        backend.resolve("cuda")
+
+
+def test_environment_sets_the_default(monkeypatch):
+    monkeypatch.setenv("GRAPHRT_BACKEND", "numba")
+    g = graphrt.load(ROOT / "graphs" / "character.yaml")
+    assert g.backend is None and g.instantiate(2).backend == "numba"
+    assert g.instantiate(2, backend="numpy").backend == "numpy"
+    monkeypatch.setenv("GRAPHRT_BACKEND", "simd")
+    with pytest.raises(ValueError, match="unknown backend 'simd'"):
+        g.instantiate(1)
+
+
+def test_missing_numba_is_a_clear_error(monkeypatch, tmp_path):
+    monkeypatch.setattr(graphrt.fast, "available", lambda: False)
+    with pytest.raises(graphrt.fast.BackendUnavailable, match=r"pip install 'graphrt\[fast\]'"):
+        graphrt.load(ROOT / "graphs" / "character.yaml", backend="numba")
+    assert backend.resolve("auto") == "numpy"
+    assert graphrt.load(ROOT / "graphs" / "character.yaml", backend="auto").instantiate(1).backend == "numpy"
+
+
+def test_cli_run_without_numba_says_how_to_install(tmp_path):
+    # A child process where numba cannot be found: the CLI prints one line, exit 1.
+    code = ("import importlib.util, sys; real = importlib.util.find_spec\n"
+            "importlib.util.find_spec = lambda n, *a: None if n == 'numba' else real(n, *a)\n"
+            "from graphrt.cli.main import main; sys.exit(main(sys.argv[1:]))")
+    proc = subprocess.run([sys.executable, "-c", code, "run", str(ROOT / "graphs" / "character.yaml"),
+                           "--backend", "numba", "--duration", "0.1", "--out", str(tmp_path / "o.npz")],
+                          capture_output=True, text=True, cwd=ROOT)
+    assert proc.returncode == 1, proc.stderr
+    assert "graphrt run: the 'numba' backend needs numba: pip install 'graphrt[fast]'" in proc.stderr
+    assert "Traceback" not in proc.stderr
+
+
+def _drive(graph, name: str, count: int, frames: int, seed: int):
+    """Frames of an instance set of `graph` on backend `name`, with random parameters
+    and events (the same for every backend)."""
+    crowd = graph.instantiate(count, seed=seed, backend=name)
+    rng = np.random.default_rng(seed)
+    P = graph.parameters
+    events = [e for e in graph.events if e not in ("END", "NEAR_GROUND", "HIT_WALL")]
+    out = []
+    for k in range(frames):
+        if k % 11 == 0:
+            for i, pname in enumerate(P.names):
+                lo, hi = max(P.minimum[i], -2.0), min(P.maximum[i], 3.0)
+                v = rng.integers(0, 2, count).astype(bool) if P.types[i] == "bool" else \
+                    np.round(rng.uniform(lo, hi, count)) if P.types[i] == "int" else rng.uniform(lo, hi, count)
+                crowd.set(pname, v)
+        for e in events:
+            if rng.random() < 0.08:
+                crowd.send(e, where=rng.random(count) < 0.5)
+        f = crowd.update(1 / 60 if k % 7 else 1 / 40)
+        out.append((f.pose.floats, f.pose.quats, f.mover, crowd._st.cur.copy()))
+    return out
+
+
+def _compare(ref, fast, dtype):
+    tol = TOL[np.dtype(dtype)]
+    for k, ((f0, q0, m0, s0), (f1, q1, m1, s1)) in enumerate(zip(ref, fast)):
+        np.testing.assert_array_equal(s0, s1, err_msg=f"frame {k}: machine states differ")
+        np.testing.assert_allclose(f1, f0, rtol=tol, atol=tol, err_msg=f"frame {k}: floats")
+        np.testing.assert_allclose(q1, q0, rtol=0, atol=tol, err_msg=f"frame {k}: quaternions")
+        np.testing.assert_allclose(m1, m0, rtol=tol, atol=tol * 10, err_msg=f"frame {k}: movers")
+
+
+def _graph_files():
+    files = sorted((ROOT / "graphs").glob("*.yaml"))
+    files += [DATA / f"{n}.yaml" for n in ("all_nodes", "fades", "nested", "named_sync", "blend")]
+    return [p for p in files if p.exists()]
+
+
+@pytest.mark.parametrize("path", _graph_files(), ids=lambda p: p.stem)
+@pytest.mark.parametrize("dtype", ["float64", "float32"])
+def test_numba_frames_match_numpy(path, dtype):
+    g = graphrt.load(path, dtype=np.dtype(dtype))
+    ref = _drive(g, "numpy", count=7, frames=90, seed=5)
+    fast = _drive(g, "numba", count=7, frames=90, seed=5)
+    _compare(ref, fast, g.dtype)
+
+
+@pytest.fixture(scope="module")
+def crowd_graph(tmp_path_factory):
+    return write_reference_graph(tmp_path_factory.mktemp("crowd"))
+
+
+@pytest.mark.parametrize("dtype", ["float64", "float32"])
+def test_numba_matches_numpy_on_the_benchmark_crowd(crowd_graph, dtype):
+    """The reference crowd: instances in idle, locomotion and jump, fading, with aim and lean."""
+    results = {}
+    for name in ("numpy", "numba"):
+        g = graphrt.load(crowd_graph, dtype=np.dtype(dtype), backend=name)
+        crowd = g.instantiate(96)
+        host = CrowdHost(crowd, Workload.build(96, 240, seed=2))
+        frames = []
+        for k in range(240):
+            host.apply(k)
+            f = crowd.update(1 / 60)
+            frames.append((f.pose.floats, f.pose.quats, f.mover, crowd._st.cur.copy()))
+        results[name] = frames
+    _compare(results["numpy"], results["numba"], np.dtype(dtype))
+    states = np.concatenate([s for *_, s in results["numba"]], axis=1)
+    assert len(np.unique(states)) == 3, "the workload should visit idle, locomotion and jump"
+
+
+def test_bench_rows_name_their_backend(capsys):
+    from graphrt.cli.main import main
+    assert main(["bench", "--count", "3", "--frames", "2", "--repeats", "1", "--warmup", "1", "--no-shares",
+                 "--no-naive", "--load-repeats", "0", "--quiet", "--json",
+                 "--backend", "numpy", "--backend", "numba"]) == 0
+    result = json.loads(capsys.readouterr().out)
+    rows = {r["backend"]: r for r in result["rows"]}
+    assert set(rows) == {"numpy", "numba"}
+    assert rows["numpy"]["numpy_ratio"] is None and rows["numba"]["numpy_ratio"] > 0
+    assert result["machine"]["numba"]
