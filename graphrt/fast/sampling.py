@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import numba
 import numpy as np
+from numba.extending import overload
 
 from ..clip import Interpolation
 
@@ -98,7 +99,7 @@ def _step_key(tt: float, times: np.ndarray, inv_dt: np.ndarray, inv_step: float,
 
 
 @_jit
-def _sin_cos(x: float):
+def _sin_cos64(x: float):
     """sin and cos of x in [0, π/2]: Taylor polynomials of the half angle (≤ π/4, where
     the series to h¹⁵ / h¹⁶ are within 1e-16) and the double-angle formulas. Plain
     multiply-adds, so the joint loop around it vectorises where libm calls would not."""
@@ -113,109 +114,196 @@ def _sin_cos(x: float):
     return 2.0 * s * c, c * c - s * s
 
 
+# float32 coefficients (typed globals keep the arithmetic in float32): the series to h⁹ /
+# h¹⁰ are within 2e-9 on [0, π/4], far below float32's 6e-8 resolution.
+_F32 = np.float32
+_S3, _S5, _S7, _S9 = _F32(-1 / 6), _F32(1 / 120), _F32(-1 / 5040), _F32(1 / 362880)
+_C2, _C4, _C6, _C8, _C10 = _F32(-1 / 2), _F32(1 / 24), _F32(-1 / 720), _F32(1 / 40320), _F32(-1 / 3628800)
+_ONE32, _HALF32, _TWO32 = _F32(1), _F32(0.5), _F32(2)
+
+
+@_jit
+def _sin_cos32(x):
+    """`_sin_cos64` in float32 arithmetic (twice the lanes per vector instruction)."""
+    h = _HALF32 * x
+    h2 = h * h
+    s = h * (_ONE32 + h2 * (_S3 + h2 * (_S5 + h2 * (_S7 + h2 * _S9))))
+    c = _ONE32 + h2 * (_C2 + h2 * (_C4 + h2 * (_C6 + h2 * (_C8 + h2 * _C10))))
+    return _TWO32 * s * c, c * c - s * s
+
+
+def _sin_cos(x):
+    """sin and cos of x in [0, π/2] in x's precision (compiled code only)."""
+    raise NotImplementedError("compiled code only")
+
+
+@overload(_sin_cos, jit_options={"nogil": True, "fastmath": False, "boundscheck": False})
+def _sin_cos_typed(x):
+    if isinstance(x, numba.types.Float) and x.bitwidth == 32:
+        return lambda x: _sin_cos32(x)
+    return lambda x: _sin_cos64(x)
+
+
 # ---------------------------------------------------------------------------------------
 # Float kernels: block (T, g)
 # ---------------------------------------------------------------------------------------
 @_jit
-def _floats_constant(keys: np.ndarray, block: np.ndarray) -> None:
-    for r in range(block.shape[0]):
-        for j in range(block.shape[1]):
-            block[r, j] = keys[0, j]
+def _rows_fit(n: int, rows: np.ndarray, mapped: bool, rows_out: int) -> bool:
+    """With `mapped`, whether rows (n,) are all output rows in [0, rows_out)."""
+    if mapped:
+        if rows.shape[0] != n:
+            return False
+        for r in range(n):
+            if rows[r] < 0 or rows[r] >= rows_out:
+                return False
+    return True
 
 
 @_jit
-def _floats_step(t, times, inv_dt, inv_step, uniform, keys, block) -> None:
-    for r in range(block.shape[0]):
+def _floats_constant(t, rows, mapped, keys, block) -> bool:
+    """Also quaternion keys seen as (1, 4g) into a (T, 4g) block."""
+    n = t.shape[0]
+    if not _rows_fit(n, rows, mapped, block.shape[0]):
+        return False
+    for r in range(n):
+        o = rows[r] if mapped else r
+        for j in range(block.shape[1]):
+            block[o, j] = keys[0, j]
+    return True
+
+
+@_jit
+def _floats_step(t, rows, mapped, times, inv_dt, inv_step, uniform, keys, block) -> bool:
+    """Also quaternion keys seen as (K, 4g) into a (T, 4g) block."""
+    n = t.shape[0]
+    if not _rows_fit(n, rows, mapped, block.shape[0]):
+        return False
+    for r in range(n):
+        o = rows[r] if mapped else r
         k = _step_key(t[r], times, inv_dt, inv_step, uniform)
         for j in range(block.shape[1]):
-            block[r, j] = keys[k, j]
+            block[o, j] = keys[k, j]
+    return True
 
 
 @_jit
-def _floats_linear(t, times, inv_dt, inv_step, uniform, table, block) -> None:
+def _floats_linear(t, rows, mapped, times, inv_dt, inv_step, uniform, table, block) -> bool:
     """value = c0 + u·c1 with table (K-1, 2, g) = [v_k, v_{k+1} − v_k]."""
+    n = t.shape[0]
+    if not _rows_fit(n, rows, mapped, block.shape[0]):
+        return False
     h = np.empty(1, dtype=table.dtype)        # u in the table dtype, as the reference
-    for r in range(block.shape[0]):
+    for r in range(n):
+        o = rows[r] if mapped else r
         i, u = _locate(t[r], times, inv_dt, inv_step, uniform)
         h[0] = u
         uu = h[0]
         for j in range(block.shape[1]):
-            block[r, j] = table[i, 1, j] * uu + table[i, 0, j]
+            block[o, j] = table[i, 1, j] * uu + table[i, 0, j]
+    return True
 
 
 @_jit
-def _floats_cubic(t, times, inv_dt, inv_step, uniform, table, block) -> None:
+def _hermite(h: np.ndarray, u: float) -> None:
+    """The four Hermite basis values of u into h (cast to h's dtype)."""
+    u2 = u * u
+    u3 = u2 * u
+    h[0] = 2.0 * u3 - 3.0 * u2 + 1.0
+    h[1] = u3 - 2.0 * u2 + u
+    h[2] = -2.0 * u3 + 3.0 * u2
+    h[3] = u3 - u2
+
+
+@_jit
+def _floats_cubic(t, rows, mapped, times, inv_dt, inv_step, uniform, table, block) -> bool:
     """value = Σ h_c(u)·table[i, c] with the Hermite basis h (glTF CUBICSPLINE)."""
+    n = t.shape[0]
+    if not _rows_fit(n, rows, mapped, block.shape[0]):
+        return False
     h = np.empty(4, dtype=table.dtype)
-    for r in range(block.shape[0]):
+    for r in range(n):
+        o = rows[r] if mapped else r
         i, u = _locate(t[r], times, inv_dt, inv_step, uniform)
-        u2 = u * u
-        u3 = u2 * u
-        h[0] = 2.0 * u3 - 3.0 * u2 + 1.0
-        h[1] = u3 - 2.0 * u2 + u
-        h[2] = -2.0 * u3 + 3.0 * u2
-        h[3] = u3 - u2
+        _hermite(h, u)
         h0, h1, h2, h3 = h[0], h[1], h[2], h[3]
         for j in range(block.shape[1]):
-            block[r, j] = (table[i, 0, j] * h0 + table[i, 1, j] * h1
+            block[o, j] = (table[i, 0, j] * h0 + table[i, 1, j] * h1
                            + table[i, 2, j] * h2 + table[i, 3, j] * h3)
+    return True
 
 
 # ---------------------------------------------------------------------------------------
-# Quaternion kernels: block (T, g, 4)
+# Quaternion kernels: block (T, g, 4) of any strides
 # ---------------------------------------------------------------------------------------
 @_jit
-def _quats_constant(keys: np.ndarray, block: np.ndarray) -> None:
-    for r in range(block.shape[0]):
+def _quats_constant(t, rows, mapped, keys, block) -> bool:
+    n = t.shape[0]
+    if not _rows_fit(n, rows, mapped, block.shape[0]):
+        return False
+    for r in range(n):
+        o = rows[r] if mapped else r
         for j in range(block.shape[1]):
             for c in range(4):
-                block[r, j, c] = keys[0, j, c]
+                block[o, j, c] = keys[0, j, c]
+    return True
 
 
 @_jit
-def _quats_step(t, times, inv_dt, inv_step, uniform, keys, block) -> None:
-    for r in range(block.shape[0]):
+def _quats_step(t, rows, mapped, times, inv_dt, inv_step, uniform, keys, block) -> bool:
+    n = t.shape[0]
+    if not _rows_fit(n, rows, mapped, block.shape[0]):
+        return False
+    for r in range(n):
+        o = rows[r] if mapped else r
         k = _step_key(t[r], times, inv_dt, inv_step, uniform)
         for j in range(block.shape[1]):
             for c in range(4):
-                block[r, j, c] = keys[k, j, c]
+                block[o, j, c] = keys[k, j, c]
+    return True
 
 
 @_jit
-def _quats_linear(t, times, inv_dt, inv_step, uniform, angles, inv_sin, cot, q0, q1, block) -> None:
+def _quats_linear(t, rows, mapped, times, inv_dt, inv_step, uniform, angles, inv_sin, cot, q0, q1,
+                  block) -> bool:
     """Slerp the short way: w0·q0 + w1·q1, w1 = sin(uθ)/sin θ, w0 = cos(uθ) − cot θ·sin(uθ).
 
     The weights of one row go to two g-long scratch arrays first (a vectorisable loop of
     polynomials), then a second loop combines the keys: two simple loops beat one fused.
     """
+    n = t.shape[0]
+    if not _rows_fit(n, rows, mapped, block.shape[0]):
+        return False
     g = block.shape[1]
     w0 = np.empty(g, dtype=q0.dtype)
     w1 = np.empty(g, dtype=q0.dtype)
-    for r in range(block.shape[0]):
+    for r in range(n):
+        o = rows[r] if mapped else r
         i, u = _locate(t[r], times, inv_dt, inv_step, uniform)
+        w0[0] = u
+        uu = w0[0]                     # u in the tables' dtype: the weights' precision
         for j in range(g):
-            s, c = _sin_cos(u * angles[i, j])
+            s, c = _sin_cos(uu * angles[i, j])
             w1[j] = inv_sin[i, j] * s
             w0[j] = c - cot[i, j] * s
         for j in range(g):
             a = w0[j]
             b = w1[j]
             for k in range(4):
-                block[r, j, k] = a * q0[i, j, k] + b * q1[i, j, k]
+                block[o, j, k] = a * q0[i, j, k] + b * q1[i, j, k]
+    return True
 
 
 @_jit
-def _quats_cubic(t, times, inv_dt, inv_step, uniform, v0, b0, v1, a1, block) -> None:
+def _quats_cubic(t, rows, mapped, times, inv_dt, inv_step, uniform, v0, b0, v1, a1, block) -> bool:
     """Hermite curve of the stored (unnormalised) keys and tangents, then normalised."""
+    n = t.shape[0]
+    if not _rows_fit(n, rows, mapped, block.shape[0]):
+        return False
     h = np.empty(4, dtype=v0.dtype)
-    for r in range(block.shape[0]):
+    for r in range(n):
+        o = rows[r] if mapped else r
         i, u = _locate(t[r], times, inv_dt, inv_step, uniform)
-        u2 = u * u
-        u3 = u2 * u
-        h[0] = 2.0 * u3 - 3.0 * u2 + 1.0
-        h[1] = u3 - 2.0 * u2 + u
-        h[2] = -2.0 * u3 + 3.0 * u2
-        h[3] = u3 - u2
+        _hermite(h, u)
         h0, h1, h2, h3 = h[0], h[1], h[2], h[3]
         for j in range(block.shape[1]):
             qw = v0[i, j, 0] * h0 + b0[i, j, 0] * h1 + v1[i, j, 0] * h2 + a1[i, j, 0] * h3
@@ -223,18 +311,22 @@ def _quats_cubic(t, times, inv_dt, inv_step, uniform, v0, b0, v1, a1, block) -> 
             qy = v0[i, j, 2] * h0 + b0[i, j, 2] * h1 + v1[i, j, 2] * h2 + a1[i, j, 2] * h3
             qz = v0[i, j, 3] * h0 + b0[i, j, 3] * h1 + v1[i, j, 3] * h2 + a1[i, j, 3] * h3
             norm = np.sqrt(qw * qw + qx * qx + qy * qy + qz * qz)
-            block[r, j, 0] = qw / norm
-            block[r, j, 1] = qx / norm
-            block[r, j, 2] = qy / norm
-            block[r, j, 3] = qz / norm
+            block[o, j, 0] = qw / norm
+            block[o, j, 1] = qx / norm
+            block[o, j, 2] = qy / norm
+            block[o, j, 3] = qz / norm
+    return True
 
 
 # ---------------------------------------------------------------------------------------
 # Python side: per-group plan (cached on the group) and the two entry points
 # ---------------------------------------------------------------------------------------
+_NO_ROWS = np.zeros(0, dtype=np.intp)
+
+
 def _plan(group) -> tuple | None:
-    """(kind, inv_step, uniform) of a group, computed once and kept on it; None when the
-    group is not one the kernels handle."""
+    """(kind, inv_step, uniform, flat_keys) of a group, computed once and kept on it;
+    None when the group is not one the kernels handle."""
     plan = group.__dict__.get(_PLAN_ATTR)
     if plan is None:
         plan = _build_plan(group)
@@ -246,59 +338,78 @@ def _build_plan(group) -> tuple:
     keys = group.keys
     if keys.dtype not in (np.float64, np.float32):
         return ()
+    # Quaternion keys as (K, 4g): constant and STEP rows are then plain row copies.
+    flat = np.ascontiguousarray(keys).reshape(keys.shape[0], -1)
     if keys.shape[0] == 1:
-        return (_CONSTANT, 0.0, False)
+        return (_CONSTANT, 0.0, False, flat)
     kind = _KINDS.get(Interpolation(group.interpolation))
     if kind is None:
         return ()
     step = group.segments.uniform_step
     # The same float64 reciprocal as Segments.locate, so the index guess is the same.
-    return (kind, (1.0 / step) if step else 0.0, bool(step))
+    return (kind, (1.0 / step) if step else 0.0, bool(step), flat)
 
 
-def _fits(t: np.ndarray, block: np.ndarray, shape: tuple, dtype: np.dtype) -> bool:
-    return (isinstance(t, np.ndarray) and isinstance(block, np.ndarray) and t.ndim == 1
-            and t.dtype == np.float64 and block.dtype == dtype and block.shape == (t.shape[0],) + shape
-            and block.flags.writeable)
-
-
-def sample_float_group(group, t: np.ndarray, block: np.ndarray) -> bool:
-    """`group.sample_into(t, block, ws)` of a `_FloatGroup` compiled: True when done,
-    False (block untouched) when this case is left to numpy."""
+def _prepare(group, t: np.ndarray, block: np.ndarray, rows) -> tuple | None:
+    """(plan, rows, mapped) when the kernels take this call, else None."""
     plan = _plan(group)
+    if plan is None:
+        return None
     keys = group.keys
-    if plan is None or not _fits(t, block, keys.shape[1:], keys.dtype):
+    if not (isinstance(t, np.ndarray) and isinstance(block, np.ndarray) and t.ndim == 1
+            and t.dtype == np.float64 and block.dtype == keys.dtype and block.shape[1:] == keys.shape[1:]
+            and block.flags.writeable):
+        return None
+    if rows is None:
+        return (plan, _NO_ROWS, False) if block.shape[0] == t.shape[0] else None
+    if not (isinstance(rows, np.ndarray) and rows.dtype == np.intp and rows.shape == t.shape):
+        return None
+    return plan, rows, True
+
+
+def sample_float_group(group, t: np.ndarray, block: np.ndarray, *, rows: np.ndarray | None = None) -> bool:
+    """`group.sample_into(t, block, ws)` of a `_FloatGroup`, compiled: True when done,
+    False (block untouched) when this case is left to numpy.
+
+    `block` (T, g) in the group's dtype, any strides. With `rows` (T,) intp, the value
+    at t[r] goes to block[rows[r]] instead (block (R, g), other rows untouched).
+    """
+    ready = _prepare(group, t, block, rows)
+    if ready is None:
         return False
-    kind, inv_step, uniform = plan
+    (kind, inv_step, uniform, _), rows, mapped = ready
     seg = group.segments
     if kind == _CONSTANT:
-        _floats_constant(keys, block)
-    elif kind == _STEP:
-        _floats_step(t, seg.times, seg.inv_dt, inv_step, uniform, keys, block)
-    elif kind == _LINEAR:
-        _floats_linear(t, seg.times, seg.inv_dt, inv_step, uniform, group.table, block)
-    else:
-        _floats_cubic(t, seg.times, seg.inv_dt, inv_step, uniform, group.table, block)
-    return True
+        return _floats_constant(t, rows, mapped, group.keys, block)
+    if kind == _STEP:
+        return _floats_step(t, rows, mapped, seg.times, seg.inv_dt, inv_step, uniform, group.keys, block)
+    kernel = _floats_linear if kind == _LINEAR else _floats_cubic
+    return kernel(t, rows, mapped, seg.times, seg.inv_dt, inv_step, uniform, group.table, block)
 
 
-def sample_quat_group(group, t: np.ndarray, block: np.ndarray) -> bool:
-    """`group.sample_into(t, block, ws)` of a `_QuatGroup` compiled: True when done,
-    False (block untouched) when this case is left to numpy."""
-    plan = _plan(group)
-    keys = group.keys
-    if plan is None or not _fits(t, block, keys.shape[1:], keys.dtype):
+def sample_quat_group(group, t: np.ndarray, block: np.ndarray, *, rows: np.ndarray | None = None) -> bool:
+    """`group.sample_into(t, block, ws)` of a `_QuatGroup`, compiled: True when done,
+    False (block untouched) when this case is left to numpy.
+
+    `block` (T, g, 4) in the group's dtype, any strides (component-major views too).
+    With `rows` (T,) intp, the value at t[r] goes to block[rows[r]] instead.
+    """
+    ready = _prepare(group, t, block, rows)
+    if ready is None:
         return False
-    kind, inv_step, uniform = plan
+    (kind, inv_step, uniform, flat), rows, mapped = ready
     seg = group.segments
-    if kind == _CONSTANT:
-        _quats_constant(keys, block)
-    elif kind == _STEP:
-        _quats_step(t, seg.times, seg.inv_dt, inv_step, uniform, keys, block)
-    elif kind == _LINEAR:
-        _quats_linear(t, seg.times, seg.inv_dt, inv_step, uniform, group.angles, group.inv_sin, group.cot,
-                      group.tables[0], group.tables[1], block)
-    else:
-        v0, b0, v1, a1 = group.tables
-        _quats_cubic(t, seg.times, seg.inv_dt, inv_step, uniform, v0, b0, v1, a1, block)
-    return True
+    if kind in (_CONSTANT, _STEP):
+        if block.flags.c_contiguous:       # copies of whole key rows: (T, 4g) is twice as fast
+            block = block.reshape(block.shape[0], -1)
+            if kind == _CONSTANT:
+                return _floats_constant(t, rows, mapped, flat, block)
+            return _floats_step(t, rows, mapped, seg.times, seg.inv_dt, inv_step, uniform, flat, block)
+        if kind == _CONSTANT:
+            return _quats_constant(t, rows, mapped, group.keys, block)
+        return _quats_step(t, rows, mapped, seg.times, seg.inv_dt, inv_step, uniform, group.keys, block)
+    if kind == _LINEAR:
+        return _quats_linear(t, rows, mapped, seg.times, seg.inv_dt, inv_step, uniform, group.angles,
+                             group.inv_sin, group.cot, group.tables[0], group.tables[1], block)
+    v0, b0, v1, a1 = group.tables
+    return _quats_cubic(t, rows, mapped, seg.times, seg.inv_dt, inv_step, uniform, v0, b0, v1, a1, block)
