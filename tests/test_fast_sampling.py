@@ -259,6 +259,45 @@ def test_unsupported_cases_leave_the_block_alone():
         assert np.all(block == 7.0)
 
 
+@pytest.mark.parametrize("layout", ["contiguous", "component-major"])
+@pytest.mark.parametrize("dtype", DTYPES)
+@pytest.mark.parametrize("mode", MODES + ["constant"])
+def test_rows_scatter_into_a_larger_block(mode, dtype, layout):
+    """rows=: the value at t[r] lands in block[rows[r]]; every other row is untouched."""
+    rng = np.random.default_rng(9)
+    times = np.array([0.5]) if mode == "constant" else key_times("irregular", 12, rng)
+    mode = I.LINEAR if mode == "constant" else mode
+    t = probe_times(times, rng, 10)
+    rows = rng.permutation(3 * t.shape[0])[:t.shape[0]].astype(np.intp)
+    for pack in (FloatPack.build(float_tracks(times, mode, 3, rng), dtype=dtype),
+                 QuatPack.build(quat_tracks(times, mode, 3, rng), dtype=dtype)):
+        quats = isinstance(pack, QuatPack)
+        group = pack.groups[0]
+        shape = (3, 4) if quats else (3,)
+        block = empty_block(3 * t.shape[0], shape, dtype, layout if quats else "contiguous")
+        kernel = sample_quat_group if quats else sample_float_group
+        assert kernel(group, t, block, rows=rows) is True
+        (assert_close_quats if quats else assert_close_floats)(block[rows], reference(group, t, shape, dtype), dtype)
+        others = np.setdiff1d(np.arange(block.shape[0]), rows)
+        assert np.isnan(block[others]).all()
+
+
+def test_bad_rows_leave_the_block_alone():
+    rng = np.random.default_rng(0)
+    times = key_times("uniform", 4, rng)
+    t = np.array([0.3, 0.4, 0.35])
+    groups = [(QuatPack.build(quat_tracks(times, mode, 2, rng)).groups[0], (2, 4)) for mode in MODES]
+    groups += [(FloatPack.build(float_tracks(times, mode, 2, rng)).groups[0], (2,)) for mode in MODES]
+    bad = [np.array([0, 1, 5]), np.array([0, -1, 2]), np.array([0, 1]), np.array([0, 1, 2], dtype=np.int32),
+           [0, 1, 2]]
+    for group, shape in groups:
+        kernel = sample_quat_group if len(shape) == 2 else sample_float_group
+        for rows in bad:
+            block = np.full((5,) + shape, 7.0)
+            assert kernel(group, t, block, rows=rows) is False
+            assert np.all(block == 7.0)
+
+
 @settings(max_examples=40, deadline=None)
 @given(k=st.integers(1, 12), uniform=st.booleans(), mode=st.sampled_from(MODES),
        dtype=st.sampled_from(DTYPES), seed=st.integers(0, 2**31))
