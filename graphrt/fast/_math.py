@@ -7,8 +7,14 @@ scalars ``(w, x, y, z)`` and returned as a tuple, so kernels keep them in regist
 
 The formulas follow `graphrt.runtime.kernels` step for step (same special cases, same
 order of operations where it matters); sines and cosines of angles in [−π/2, π/2] come
-from Taylor polynomials instead of the reference's ``tan`` half-angle formula (the same
-values to ~1e-15, several times cheaper than libm).
+from Taylor polynomials instead of the reference's ``tan`` half-angle formula and the
+arccos of slerp from `acos01` (a polynomial), so slerp loops contain no libm call and
+LLVM vectorises them (numpy's own arccos/tan are SIMD; scalar libm calls were 2.5×
+slower than numpy). They agree with numpy to ~1e-15.
+
+Caveat of numba's on-disk cache: a kernel's cache is keyed on its own source file only,
+so after editing this module delete ``graphrt/fast/__pycache__/*.nb[ci]`` (or touch the
+kernel modules) or the kernels keep the old helpers.
 """
 from __future__ import annotations
 
@@ -20,9 +26,12 @@ from numba import types
 from numba.extending import overload
 
 __all__ = ["JIT", "like", "wrap", "sincos", "sincos_half_pi", "slerp_weights", "qmul", "qpow", "sign",
-           "geo_lerp"]
+           "geo_lerp", "acos01"]
 
-#: The options of every kernel and helper of graphrt.fast.
+#: The options of every kernel and helper of graphrt.fast. With numba's default (Python)
+#: error model a float ``a / b`` checks for a zero divisor (ZeroDivisionError), which stops
+#: LLVM vectorising the loop: the helpers divide with ``np.divide`` (IEEE: inf/NaN) and
+#: keep their constants as module globals.
 JIT = dict(cache=True, nogil=True, fastmath=False, boundscheck=False)
 
 HALF_PI = 0.5 * math.pi
@@ -44,43 +53,66 @@ def _like_impl(x, value):
     return None
 
 
-@numba.njit(**JIT)
+@numba.njit(inline="always", **JIT)
 def wrap(d, period, inv_period):
     """``d − period·rint(d·inv_period)``: an angle difference moved by whole turns into
     [−π, π] (rint rounds half to even, as numpy's); period 0 leaves `d` as it is."""
     return d - period * np.rint(d * inv_period)
 
 
-@numba.njit(**JIT)
+# Taylor coefficients of sin (x³ … x¹⁹) and cos (x² … x²⁰), highest first. Constants are
+# module globals (frozen by numba), never divisions inside a kernel: see `JIT`.
+_S19 = -1.0 / 121645100408832000.0
+_S17 = 1.0 / 355687428096000.0
+_S15 = -1.0 / 1307674368000.0
+_S13 = 1.0 / 6227020800.0
+_S11 = -1.0 / 39916800.0
+_S9 = 1.0 / 362880.0
+_S7 = -1.0 / 5040.0
+_S5 = 1.0 / 120.0
+_S3 = -1.0 / 6.0
+_C20 = -1.0 / 2432902008176640000.0
+_C18 = 1.0 / 6402373705728000.0
+_C16 = -1.0 / 20922789888000.0
+_C14 = 1.0 / 87178291200.0
+_C12 = -1.0 / 479001600.0
+_C10 = 1.0 / 3628800.0
+_C8 = -1.0 / 40320.0
+_C6 = 1.0 / 720.0
+_C4 = -1.0 / 24.0
+_C2 = 0.5
+
+
+@numba.njit(inline="always", **JIT)
 def sincos_half_pi(x):
     """``(sin x, cos x)`` for |x| ≤ π/2: Taylor polynomials to x¹⁹ and x²⁰ (truncation
-    error < 3e-16), in `x`'s float type."""
+    error < 3e-16), in `x`'s float type. Branch-free, so loops calling it vectorise."""
     x2 = x * x
-    s = like(x, -1.0 / 121645100408832000.0)       # −1/19!
-    s = s * x2 + like(x, 1.0 / 355687428096000.0)  # 1/17!
-    s = s * x2 - like(x, 1.0 / 1307674368000.0)    # 1/15!
-    s = s * x2 + like(x, 1.0 / 6227020800.0)       # 1/13!
-    s = s * x2 - like(x, 1.0 / 39916800.0)
-    s = s * x2 + like(x, 1.0 / 362880.0)
-    s = s * x2 - like(x, 1.0 / 5040.0)
-    s = s * x2 + like(x, 1.0 / 120.0)
-    s = s * x2 - like(x, 1.0 / 6.0)
+    s = like(x, _S19)
+    s = s * x2 + like(x, _S17)
+    s = s * x2 + like(x, _S15)
+    s = s * x2 + like(x, _S13)
+    s = s * x2 + like(x, _S11)
+    s = s * x2 + like(x, _S9)
+    s = s * x2 + like(x, _S7)
+    s = s * x2 + like(x, _S5)
+    s = s * x2 + like(x, _S3)
     s = (s * x2) * x + x
-    c = like(x, -1.0 / 2432902008176640000.0)      # −1/20!
-    c = c * x2 + like(x, 1.0 / 6402373705728000.0)  # 1/18!
-    c = c * x2 - like(x, 1.0 / 20922789888000.0)   # 1/16!
-    c = c * x2 + like(x, 1.0 / 87178291200.0)      # 1/14!
-    c = c * x2 - like(x, 1.0 / 479001600.0)
-    c = c * x2 + like(x, 1.0 / 3628800.0)
-    c = c * x2 - like(x, 1.0 / 40320.0)
-    c = c * x2 + like(x, 1.0 / 720.0)
-    c = c * x2 - like(x, 1.0 / 24.0)
-    c = c * x2 + like(x, 0.5)
+    c = like(x, _C20)
+    c = c * x2 + like(x, _C18)
+    c = c * x2 + like(x, _C16)
+    c = c * x2 + like(x, _C14)
+    c = c * x2 + like(x, _C12)
+    c = c * x2 + like(x, _C10)
+    c = c * x2 + like(x, _C8)
+    c = c * x2 + like(x, _C6)
+    c = c * x2 + like(x, _C4)
+    c = c * x2 + like(x, _C2)
     c = like(x, 1.0) - c * x2
     return s, c
 
 
-@numba.njit(**JIT)
+@numba.njit(inline="always", **JIT)
 def sincos(x):
     """``(sin x, cos x)`` for any x: the polynomial on [−π/2, π/2], libm beyond."""
     if abs(x) <= like(x, HALF_PI):
@@ -88,28 +120,68 @@ def sincos(x):
     return math.sin(x), math.cos(x)
 
 
-@numba.njit(**JIT)
+# asin(x) = x + x·y·P(y), y = x² ≤ 1/4: P of degree 12 interpolated at Chebyshev nodes of
+# [0, 1/4] from asin's Taylor series (all terms positive, so exact to rounding); |error|
+# of P < 6e-17, of `acos01` ≤ 2.3e-16 (1 ulp of π/2) against libm over [0, 1].
+_A0 = 0.16666666666666669
+_A1 = 0.07499999999998179
+_A2 = 0.04464285714689284
+_A3 = 0.030381944103775645
+_A4 = 0.02237217413464853
+_A5 = 0.017352367940899876
+_A6 = 0.013971544086940523
+_A7 = 0.011476240275258084
+_A8 = 0.010340299916765043
+_A9 = 0.005388412074338341
+_A10 = 0.01757475405240187
+_A11 = -0.015104160381114534
+_A12 = 0.028918495842234482
+
+
+@numba.njit(inline="always", **JIT)
+def acos01(c):
+    """arccos c for c in [0, 1], branch-free (vectorisable): ``2·asin √((1−c)/2)`` above
+    1/2 (exact argument: 1 − c is exact there), ``π/2 − asin c`` below."""
+    big = c > like(c, 0.5)
+    x = np.sqrt((like(c, 1.0) - c) * like(c, 0.5)) if big else c
+    y = x * x
+    p = like(c, _A12)
+    p = p * y + like(c, _A11)
+    p = p * y + like(c, _A10)
+    p = p * y + like(c, _A9)
+    p = p * y + like(c, _A8)
+    p = p * y + like(c, _A7)
+    p = p * y + like(c, _A6)
+    p = p * y + like(c, _A5)
+    p = p * y + like(c, _A4)
+    p = p * y + like(c, _A3)
+    p = p * y + like(c, _A2)
+    p = p * y + like(c, _A1)
+    p = p * y + like(c, _A0)
+    a = x + x * (y * p)
+    return like(c, 2.0) * a if big else like(c, HALF_PI) - a
+
+
+@numba.njit(inline="always", **JIT)
 def slerp_weights(d, t):
     """``(w0, w1)`` with ``slerp(a, b, t) = w0·a + w1·b`` the short way, from ``d = a·b``
     (`graphrt.runtime.kernels.slerp_weights`): ``θ = arccos|d|``, ``w1 = ±sin tθ / sin θ``,
     ``w0 = cos tθ − |d|·sin tθ / sin θ``; equal inputs (sin θ = 0) give ``(1 − t, t)``.
-    t = 0 gives exactly (1, 0)."""
+    t = 0 gives exactly (1, 0). Branch-free for t in [0, 1]."""
     one = like(d, 1.0)
-    c = min(abs(d), one)
-    theta = math.acos(c)
-    sin_theta = math.sqrt((one - c) * (one + c))
+    c = np.minimum(abs(d), one)
+    theta = acos01(c)
+    sin_theta = np.sqrt((one - c) * (one + c))
     s, c_t = sincos_half_pi(theta * t)       # tθ in [0, π/2] for t in [0, 1]
-    if sin_theta == like(d, 0.0):
-        w1 = t
-        c_t = one
-        c = one
-    else:
-        w1 = s / sin_theta
+    equal = sin_theta == like(d, 0.0)
+    w1 = t if equal else np.divide(s, sin_theta)
+    c_t = one if equal else c_t
+    c = one if equal else c
     w0 = c_t - c * w1
-    return w0, math.copysign(w1, d)
+    return w0, np.copysign(w1, d)
 
 
-@numba.njit(**JIT)
+@numba.njit(inline="always", **JIT)
 def qmul(aw, ax, ay, az, bw, bx, by, bz):
     """Hamilton product ``a ⊗ b`` (b first, then a)."""
     w = aw * bw - ax * bx - ay * by - az * bz
@@ -119,37 +191,30 @@ def qmul(aw, ax, ay, az, bw, bx, by, bz):
     return w, x, y, z
 
 
-@numba.njit(**JIT)
+@numba.njit(inline="always", **JIT)
 def qpow(w, x, y, z, f):
     """``q^f = slerp(1, q, f)`` the short way for any real f (`kernels.qpow`): with half
     angle ``φ = atan2(|v|, |w|)``, ``(cos fφ, ±sin fφ · v/|v|)``, and ``sin fφ/|v| → f``
     for |v| < 1e-12."""
-    sgn = math.copysign(like(w, 1.0), w)
-    vn = math.sqrt(x * x + y * y + z * z)
+    sgn = np.copysign(like(w, 1.0), w)
+    vn = np.sqrt(x * x + y * y + z * z)
     half = math.atan2(vn, abs(w))
     s, c = sincos(f * half)
-    if vn < like(w, 1e-12):
-        k = f
-    else:
-        k = s / vn
+    k = f if vn < like(w, 1e-12) else np.divide(s, vn)
     k = k * sgn
     return c, k * x, k * y, k * z
 
 
-@numba.njit(**JIT)
+@numba.njit(inline="always", **JIT)
 def sign(x):
     """np.sign: −1, 0 or 1 (NaN stays NaN)."""
-    if x > like(x, 0.0):
-        return like(x, 1.0)
-    if x < like(x, 0.0):
-        return like(x, -1.0)
-    return x * like(x, 0.0)    # ±0 → 0 (as np.sign), NaN → NaN
+    return np.sign(x)
 
 
-@numba.njit(**JIT)
+@numba.njit(inline="always", **JIT)
 def geo_lerp(a, b, t):
     """``a·(b/a)^t`` where both are positive, else the plain lerp ``a + t·(b − a)``
     (`graphrt.runtime.blend._geo_lerp`)."""
     if a > like(a, 0.0) and b > like(a, 0.0):
-        return a * np.power(b / a, t)
+        return a * np.power(np.divide(b, a), t)
     return a + t * (b - a)

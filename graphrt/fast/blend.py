@@ -44,7 +44,7 @@ _DTYPES = (np.dtype(np.float64), np.dtype(np.float32))
 # ---------------------------------------------------------------------------------------
 # Kernels
 # ---------------------------------------------------------------------------------------
-@numba.njit(**JIT)
+@numba.njit(inline="always", **JIT)
 def _lerp_float(av, bv, tt, kind, period, inv_period, has_angle):
     """One float of `_float_lerp`: geometric for scale kind, else ``a + wrap(b − a)·t``."""
     if kind == KIND_SCALE:
@@ -55,38 +55,52 @@ def _lerp_float(av, bv, tt, kind, period, inv_period, has_angle):
     return av + d * tt
 
 
-@numba.njit(**JIT)
-def _slerp_into(a, b, r, ia, ib, io, tt, out):
-    """``out[r, io] = slerp(a[r, ia], b[r, ib], tt)`` (every component read first)."""
-    aw, ax, ay, az = a[r, ia, 0], a[r, ia, 1], a[r, ia, 2], a[r, ia, 3]
-    bw, bx, by, bz = b[r, ib, 0], b[r, ib, 1], b[r, ib, 2], b[r, ib, 3]
-    d = aw * bw
-    d += ax * bx
-    d += ay * by
-    d += az * bz
-    w0, w1 = slerp_weights(d, tt)
-    out[r, io, 0] = w0 * aw + w1 * bw
-    out[r, io, 1] = w0 * ax + w1 * bx
-    out[r, io, 2] = w0 * ay + w1 * by
-    out[r, io, 3] = w0 * az + w1 * bz
+# Quaternion arrays reach the kernels as component planes ``q[c, r, s]`` (the (4, B, N)
+# view `_planes`): C-contiguous for component-major poses, so numba compiles unit-stride
+# loops for them. Each slerp runs in three passes over a row's slots — dot products,
+# weights (branch-free, vectorised: the expensive part), combination — through scratch
+# rows allocated once per call.
+
+@numba.njit(inline="always", **JIT)
+def _slerp_row(aq, bq, r, slots, tt, oq, dots, w0s, w1s):
+    """``oq[:, r, s] = slerp(aq[:, r, s], bq[:, r, s], tt)`` for the slots `slots` (an
+    index array, or None for all). `oq` may be `aq` or `bq`."""
+    n = dots.shape[0] if slots is None else slots.shape[0]
+    for i in range(n):
+        s = i if slots is None else slots[i]
+        d = aq[0, r, s] * bq[0, r, s]
+        d += aq[1, r, s] * bq[1, r, s]
+        d += aq[2, r, s] * bq[2, r, s]
+        d += aq[3, r, s] * bq[3, r, s]
+        dots[i] = d
+    for i in range(n):
+        w0, w1 = slerp_weights(dots[i], tt)
+        w0s[i] = w0
+        w1s[i] = w1
+    for c in range(4):
+        for i in range(n):
+            s = i if slots is None else slots[i]
+            oq[c, r, s] = w0s[i] * aq[c, r, s] + w1s[i] * bq[c, r, s]
 
 
 @numba.njit(**JIT)
 def _lerp_kernel(af, bf, aq, bq, t, kinds, period, inv_period, has_angle, of, oq):
     rows, m = af.shape
-    n = aq.shape[1]
+    n = aq.shape[2]
+    dots = np.empty(n, dtype=oq.dtype)
+    w0s = np.empty(n, dtype=oq.dtype)
+    w1s = np.empty(n, dtype=oq.dtype)
     for r in range(rows):
         tt = t[r]
         for j in range(m):
             of[r, j] = _lerp_float(af[r, j], bf[r, j], tt, kinds[j], period[j], inv_period[j], has_angle)
-        for s in range(n):
-            _slerp_into(aq, bq, r, s, s, s, tt, oq)
+        _slerp_row(aq, bq, r, None, tt, oq, dots, w0s, w1s)
 
 
 @numba.njit(**JIT)
 def _additive_kernel(bf, df, bq, dq, f, kinds, of, oq):
     rows, m = bf.shape
-    n = bq.shape[1]
+    n = bq.shape[2]
     for r in range(rows):
         if f is None:
             for j in range(m):
@@ -95,12 +109,12 @@ def _additive_kernel(bf, df, bq, dq, f, kinds, of, oq):
                 else:
                     of[r, j] = bf[r, j] + df[r, j]
             for s in range(n):
-                w, x, y, z = qmul(bq[r, s, 0], bq[r, s, 1], bq[r, s, 2], bq[r, s, 3],
-                                  dq[r, s, 0], dq[r, s, 1], dq[r, s, 2], dq[r, s, 3])
-                oq[r, s, 0] = w
-                oq[r, s, 1] = x
-                oq[r, s, 2] = y
-                oq[r, s, 3] = z
+                w, x, y, z = qmul(bq[0, r, s], bq[1, r, s], bq[2, r, s], bq[3, r, s],
+                                  dq[0, r, s], dq[1, r, s], dq[2, r, s], dq[3, r, s])
+                oq[0, r, s] = w
+                oq[1, r, s] = x
+                oq[2, r, s] = y
+                oq[3, r, s] = z
         else:
             fr = f[r]
             for j in range(m):
@@ -110,35 +124,35 @@ def _additive_kernel(bf, df, bq, dq, f, kinds, of, oq):
                 else:
                     of[r, j] = bf[r, j] + dv * fr
             for s in range(n):
-                pw, px, py, pz = qpow(dq[r, s, 0], dq[r, s, 1], dq[r, s, 2], dq[r, s, 3], fr)
-                w, x, y, z = qmul(bq[r, s, 0], bq[r, s, 1], bq[r, s, 2], bq[r, s, 3], pw, px, py, pz)
-                oq[r, s, 0] = w
-                oq[r, s, 1] = x
-                oq[r, s, 2] = y
-                oq[r, s, 3] = z
+                pw, px, py, pz = qpow(dq[0, r, s], dq[1, r, s], dq[2, r, s], dq[3, r, s], fr)
+                w, x, y, z = qmul(bq[0, r, s], bq[1, r, s], bq[2, r, s], bq[3, r, s], pw, px, py, pz)
+                oq[0, r, s] = w
+                oq[1, r, s] = x
+                oq[2, r, s] = y
+                oq[3, r, s] = z
 
 
 @numba.njit(**JIT)
 def _weighted_kernel(fl, ql, e, used, heavy, kinds, period, inv_period, has_angle, of, oq):
-    """`fl` / `ql`: homogeneous tuples of the K inputs' floats and quats. Per row the sums
-    run in two small scratch rows (so `out` may be an input); inputs with e = 0 on a
-    row are skipped there. A row whose heaviest coefficient is 0 (dead: the caller
+    """`fl` / `ql`: homogeneous tuples of the K inputs' floats and quaternion planes. Per
+    row the sums run in small scratch rows (so `out` may be an input); inputs with e = 0
+    on a row are skipped there. A row whose heaviest coefficient is 0 (dead: the caller
     writes the rest pose) gets the additive identity without reading any input."""
     rows, m = of.shape
-    n = oq.shape[1]
+    n = oq.shape[2]
     acc = np.empty(m, dtype=of.dtype)
-    qacc = np.empty((n, 4), dtype=oq.dtype)
+    qacc = np.empty((4, n), dtype=oq.dtype)
     zero = e.dtype.type(0.0)
     for r in range(rows):
         hk = heavy[r]
-        if not e[r, hk] > 0:
+        if not e[r, hk] > zero:
             for j in range(m):
                 of[r, j] = 1.0 if kinds[j] == KIND_SCALE else 0.0
             for s in range(n):
-                oq[r, s, 0] = 1.0
-                oq[r, s, 1] = 0.0
-                oq[r, s, 2] = 0.0
-                oq[r, s, 3] = 0.0
+                oq[0, r, s] = 1.0
+                oq[1, r, s] = 0.0
+                oq[2, r, s] = 0.0
+                oq[3, r, s] = 0.0
             continue
         # -- floats: Σ e·x (linear), Σ e·wrap(x − ref) + ref (with angles), exp Σ e·log x (scale)
         ref = fl[hk]
@@ -156,8 +170,7 @@ def _weighted_kernel(fl, ql, e, used, heavy, kinds, period, inv_period, has_angl
                     if v > zero:
                         acc[j] += ek * math.log(v)
                 elif has_angle:
-                    d = wrap(v - ref[r, j], period[j], inv_period[j])
-                    acc[j] += d * ek
+                    acc[j] += wrap(v - ref[r, j], period[j], inv_period[j]) * ek
                 else:
                     acc[j] += v * ek
         for j in range(m):
@@ -171,11 +184,9 @@ def _weighted_kernel(fl, ql, e, used, heavy, kinds, period, inv_period, has_angl
         if n == 0:
             continue
         qref = ql[hk]
-        for s in range(n):
-            qacc[s, 0] = zero
-            qacc[s, 1] = zero
-            qacc[s, 2] = zero
-            qacc[s, 3] = zero
+        for c in range(4):
+            for s in range(n):
+                qacc[c, s] = zero
         for i in range(used.shape[0]):
             k = used[i]
             ek = e[r, k]
@@ -183,38 +194,38 @@ def _weighted_kernel(fl, ql, e, used, heavy, kinds, period, inv_period, has_angl
                 continue
             q = ql[k]
             for s in range(n):
-                qw, qx, qy, qz = q[r, s, 0], q[r, s, 1], q[r, s, 2], q[r, s, 3]
-                d = qw * qref[r, s, 0]
-                d += qx * qref[r, s, 1]
-                d += qy * qref[r, s, 2]
-                d += qz * qref[r, s, 3]
-                coef = math.copysign(ek, d)
-                qacc[s, 0] += coef * qw
-                qacc[s, 1] += coef * qx
-                qacc[s, 2] += coef * qy
-                qacc[s, 3] += coef * qz
+                qw, qx, qy, qz = q[0, r, s], q[1, r, s], q[2, r, s], q[3, r, s]
+                d = qw * qref[0, r, s]
+                d += qx * qref[1, r, s]
+                d += qy * qref[2, r, s]
+                d += qz * qref[3, r, s]
+                coef = np.copysign(ek, d)
+                qacc[0, s] += coef * qw
+                qacc[1, s] += coef * qx
+                qacc[2, s] += coef * qy
+                qacc[3, s] += coef * qz
+        one = zero + e.dtype.type(1.0)
         for s in range(n):
-            aw, ax, ay, az = qacc[s, 0], qacc[s, 1], qacc[s, 2], qacc[s, 3]
+            aw, ax, ay, az = qacc[0, s], qacc[1, s], qacc[2, s], qacc[3, s]
             n2 = aw * aw
             n2 += ax * ax
             n2 += ay * ay
             n2 += az * az
-            if n2 == zero:
-                oq[r, s, 0] = 1.0
-                oq[r, s, 1] = 0.0
-                oq[r, s, 2] = 0.0
-                oq[r, s, 3] = 0.0
-            else:
-                inv = like(n2, 1.0) / math.sqrt(n2)
-                oq[r, s, 0] = aw * inv
-                oq[r, s, 1] = ax * inv
-                oq[r, s, 2] = ay * inv
-                oq[r, s, 3] = az * inv
+            empty = n2 == zero
+            inv = np.divide(one, np.sqrt(one if empty else n2))
+            oq[0, r, s] = one if empty else aw * inv
+            oq[1, r, s] = zero if empty else ax * inv
+            oq[2, r, s] = zero if empty else ay * inv
+            oq[3, r, s] = zero if empty else az * inv
 
 
 @numba.njit(**JIT)
 def _combine_kernel(rf, pf, rq, pq, fc, qc, alpha, kinds, period, inv_period, has_angle):
     rows = rf.shape[0]
+    n = qc.shape[0]
+    dots = np.empty(n, dtype=rq.dtype)
+    w0s = np.empty(n, dtype=rq.dtype)
+    w1s = np.empty(n, dtype=rq.dtype)
     zero = alpha.dtype.type(0.0)
     for r in range(rows):
         a = alpha[r]
@@ -223,9 +234,7 @@ def _combine_kernel(rf, pf, rq, pq, fc, qc, alpha, kinds, period, inv_period, ha
         for i in range(fc.shape[0]):
             j = fc[i]
             rf[r, j] = _lerp_float(rf[r, j], pf[r, j], a, kinds[j], period[j], inv_period[j], has_angle)
-        for i in range(qc.shape[0]):
-            s = qc[i]
-            _slerp_into(rq, pq, r, s, s, s, a, rq)
+        _slerp_row(rq, pq, r, qc, a, rq, dots, w0s, w1s)
 
 
 # ---------------------------------------------------------------------------------------
@@ -255,6 +264,11 @@ def _row_vector(x: np.ndarray, batch: int, dtype: np.dtype) -> np.ndarray | None
     return x if x.dtype == dtype else x.astype(dtype)
 
 
+def _planes(q: np.ndarray) -> np.ndarray:
+    """The (4, B, N) component planes of a (B, N, 4) quaternion array (a view)."""
+    return q.transpose(2, 0, 1)
+
+
 def _layout_arrays(layout: PoseLayout, dtype: np.dtype) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     c = layout.constants(dtype)
     return layout.kinds, c["period"], c["inv_period"]
@@ -270,8 +284,8 @@ def lerp_pose(layout: PoseLayout, a: Pose, b: Pose, t: np.ndarray, out: Pose) ->
     if tv is None:
         return False
     kinds, period, inv_period = _layout_arrays(layout, dtype)
-    _lerp_kernel(a.floats, b.floats, a.quats, b.quats, tv, kinds, period, inv_period,
-                 layout.has_angles, out.floats, out.quats)
+    _lerp_kernel(a.floats, b.floats, _planes(a.quats), _planes(b.quats), tv, kinds, period, inv_period,
+                 layout.has_angles, out.floats, _planes(out.quats))
     return True
 
 
@@ -287,8 +301,8 @@ def additive(layout: PoseLayout, base: Pose, delta: Pose, f: np.ndarray | None, 
         fv = _row_vector(f, base.batch, dtype)
         if fv is None:
             return False
-    _additive_kernel(base.floats, delta.floats, base.quats, delta.quats, fv, layout.kinds,
-                     out.floats, out.quats)
+    _additive_kernel(base.floats, delta.floats, _planes(base.quats), _planes(delta.quats), fv, layout.kinds,
+                     out.floats, _planes(out.quats))
     return True
 
 
@@ -335,12 +349,12 @@ def weighted_pose(layout: PoseLayout, poses: Sequence[Pose], e: np.ndarray, used
     if heavy.shape != (batch,) or heavy.dtype.kind not in "iu":
         return False
     fl = _uniform([p.floats for p in poses], used)
-    ql = _uniform([p.quats for p in poses], used)
+    ql = _uniform([_planes(p.quats) for p in poses], used)
     if fl is None or ql is None:
         return False
     kinds, period, inv_period = _layout_arrays(layout, dtype)
     _weighted_kernel(fl, ql, e, np.asarray(used, dtype=np.intp), heavy, kinds, period, inv_period,
-                     layout.has_angles, out.floats, out.quats)
+                     layout.has_angles, out.floats, _planes(out.quats))
     return True
 
 
@@ -359,6 +373,6 @@ def combine_part(layout: PoseLayout, result: Pose, part: Pose, fc: np.ndarray, q
     qc = np.asarray(qc, dtype=np.intp)
     kinds, period, inv_period = _layout_arrays(layout, dtype)
     has_angle = bool(np.any(layout.kinds[fc] == KIND_ANGLE)) if fc.size else False
-    _combine_kernel(result.floats, part.floats, result.quats, part.quats, fc, qc, av, kinds,
+    _combine_kernel(result.floats, part.floats, _planes(result.quats), _planes(part.quats), fc, qc, av, kinds,
                     period, inv_period, has_angle)
     return True
