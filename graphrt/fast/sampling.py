@@ -299,7 +299,9 @@ def _quats_cubic(t, rows, mapped, times, inv_dt, inv_step, uniform, v0, b0, v1, 
     n = t.shape[0]
     if not _rows_fit(n, rows, mapped, block.shape[0]):
         return False
-    h = np.empty(4, dtype=v0.dtype)
+    h = np.empty(5, dtype=v0.dtype)
+    h[4] = 1.0
+    one = h[4]                             # 1 in the tables' dtype
     for r in range(n):
         o = rows[r] if mapped else r
         i, u = _locate(t[r], times, inv_dt, inv_step, uniform)
@@ -310,11 +312,11 @@ def _quats_cubic(t, rows, mapped, times, inv_dt, inv_step, uniform, v0, b0, v1, 
             qx = v0[i, j, 1] * h0 + b0[i, j, 1] * h1 + v1[i, j, 1] * h2 + a1[i, j, 1] * h3
             qy = v0[i, j, 2] * h0 + b0[i, j, 2] * h1 + v1[i, j, 2] * h2 + a1[i, j, 2] * h3
             qz = v0[i, j, 3] * h0 + b0[i, j, 3] * h1 + v1[i, j, 3] * h2 + a1[i, j, 3] * h3
-            norm = np.sqrt(qw * qw + qx * qx + qy * qy + qz * qz)
-            block[o, j, 0] = qw / norm
-            block[o, j, 1] = qx / norm
-            block[o, j, 2] = qy / norm
-            block[o, j, 3] = qz / norm
+            inv = one / np.sqrt(qw * qw + qx * qx + qy * qy + qz * qz)   # 1/0 = inf, as numpy's q/0
+            block[o, j, 0] = qw * inv
+            block[o, j, 1] = qx * inv
+            block[o, j, 2] = qy * inv
+            block[o, j, 3] = qz * inv
     return True
 
 
