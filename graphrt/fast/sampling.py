@@ -6,24 +6,28 @@ reference: they find every time's segment, gather the segment's coefficients int
 do the same arithmetic for one row (one time) at a time, tracks innermost, so nothing of
 size T·g is ever gathered:
 
-- `sample_float_group(group, t, block)` — `block` (T, g) of a `_FloatGroup`;
-- `sample_quat_group(group, t, block)` — `block` (T, g, 4) of a `_QuatGroup`.
+- `sample_float_group(group, t, block, *, rows=None)` — `block` (T, g) of a `_FloatGroup`;
+- `sample_quat_group(group, t, block, *, rows=None)` — `block` (T, g, 4) of a `_QuatGroup`.
 
-Both return True after writing every element of `block`, or False without touching it
-when the case is not theirs (an unknown interpolation, a dtype that differs from the
-group's tables, wrong shapes); the caller then runs the numpy reference.
+`block` may have any strides (component-major views of (4, B, N) buffers included).
+With `rows` (T,) intp the value at t[r] goes to block[rows[r]] and other rows are left
+alone (a pruned player writing into a full-batch buffer). Both return True after
+writing, or False without touching `block` when the case is not theirs (a dtype that
+differs from the group's tables, wrong shapes, rows out of range, an unknown
+interpolation); the caller then runs the numpy reference.
 
 Semantics kept exactly (see `graphrt.sampling.Segments.locate`): times clamped to the
 key range; uniformly spaced keys found by ``int((t − t₀)·(1/step))`` plus the same
 one-step correction (so at a key time the segment, hence the value, is the reference's);
 other keys by a binary search with ``searchsorted(side="right") − 1`` semantics; STEP
-holds key i and takes the last key at or after the last key time; a NaN time lands where
-numpy's casts put it (segment 0 for uniform keys, the last segment otherwise).
+holds key i on [t_i, t_{i+1}) and the last key from the last key time on; a NaN time
+lands where numpy's casts put it (segment 0 for uniform keys, the last one otherwise).
 
 Arithmetic: times, segment search and interpolation parameters are float64; the per-
 element products run in the block's dtype (float32 poses cost float32 products). The
-slerp weights use the group's precomputed angle tables with a polynomial sin/cos (see
-`_sin_cos`) instead of the reference's tan identity; they agree to ~1e-15.
+slerp weights use the group's precomputed angle tables with a polynomial sin/cos
+(`_sin_cos`, in the tables' precision) instead of the reference's tan identity: they
+agree within ~1e-15 in float64 and ~3e-7 in float32.
 """
 from __future__ import annotations
 
