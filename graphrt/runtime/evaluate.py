@@ -338,6 +338,15 @@ def _pose_op(st: RuntimeState, op: PoseOp, rows: np.ndarray, env: Env) -> tuple[
     return Pose(floats, quats), np.ones(m)
 
 
+def _span(rows: np.ndarray):
+    """`rows` as a slice when they are consecutive ascending ids, else as they are:
+    assigning a pose to a slice is several times faster than to a fancy index."""
+    n = rows.shape[0]
+    if n and int(rows[-1]) - int(rows[0]) + 1 == n and (n == 1 or bool(np.all(rows[1:] > rows[:-1]))):
+        return slice(int(rows[0]), int(rows[0]) + n)
+    return rows
+
+
 def fade_weight(st: RuntimeState, mid: int, rows: np.ndarray) -> np.ndarray:
     """Weight of the incoming state for fading rows: elapsed / duration through the curve."""
     u = np.clip(st.fade_el[mid, rows] / np.maximum(st.fade_dur[mid, rows], 1e-300), 0.0, 1.0)
@@ -364,8 +373,14 @@ def evaluate_machine(st: RuntimeState, mid: int, rows: np.ndarray) -> tuple[Pose
     else:
         out = Pose(np.empty((n, layout.num_floats), st.dtype), np.empty((n, layout.num_quats, 4), st.dtype))
         w_out = np.zeros(n)
-        src_pose = Pose(np.zeros_like(out.floats), np.zeros_like(out.quats)) if any_fade else None
-        src_w = np.zeros(n) if any_fade else None
+        if any_fade:
+            # The fade sources, compact: row k of `src_pose` belongs to fading row f[k].
+            f = np.flatnonzero(fading)
+            slot = np.full(n, -1, dtype=np.intp)
+            slot[f] = np.arange(f.shape[0])
+            src_pose = Pose(np.empty((f.shape[0], layout.num_floats), st.dtype),
+                            np.empty((f.shape[0], layout.num_quats, 4), st.dtype))
+            src_w = np.zeros(f.shape[0])
         for s in states:
             sel_c = cur == s
             sel = sel_c | (src == s) if any_fade else sel_c
@@ -379,25 +394,24 @@ def evaluate_machine(st: RuntimeState, mid: int, rows: np.ndarray) -> tuple[Pose
                 out.quats[idx[in_c]] = pose.quats[in_c]
                 w_out[idx[in_c]] = w[in_c]
                 in_s = ~in_c
-                src_pose.floats[idx[in_s]] = pose.floats[in_s]
-                src_pose.quats[idx[in_s]] = pose.quats[in_s]
-                src_w[idx[in_s]] = w[in_s]
+                k = slot[idx[in_s]]
+                src_pose.floats[k] = pose.floats[in_s]
+                src_pose.quats[k] = pose.quats[in_s]
+                src_w[k] = w[in_s]
         if any_fade:
-            snap = src == SNAPSHOT
+            snap = src[f] == SNAPSHOT
             if snap.any():
-                r = rows[snap]
-                src_pose.floats[snap], src_pose.quats[snap] = st.snapshots[mid].get(r)
+                src_pose.floats[snap], src_pose.quats[snap] = st.snapshots[mid].get(rows[f[snap]])
                 src_w[snap] = 1.0
-            f = np.flatnonzero(fading)
             u = fade_weight(st, mid, rows[f])
-            a = Pose(src_pose.floats[f], src_pose.quats[f])
             b = Pose(out.floats[f], out.quats[f])
-            mixed, wm = blend.dissolve(layout, a, src_w[f], b, w_out[f], u, kernels=st.kernels)
+            mixed, wm = blend.dissolve(layout, src_pose, src_w, b, w_out[f], u, out=b, kernels=st.kernels)
             out.floats[f] = mixed.floats
             out.quats[f] = mixed.quats
             w_out[f] = wm
     if mach.has_fades:
-        st.last_f[mid][rows] = out.floats
-        st.last_q[mid][rows] = out.quats
-        st.out_valid[mid, rows] = True
+        at = _span(rows)
+        st.last_f[mid][at] = out.floats
+        st.last_q[mid][at] = out.quats
+        st.out_valid[mid, at] = True
     return out, w_out
