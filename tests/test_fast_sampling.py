@@ -124,7 +124,10 @@ def quat_tracks(times: np.ndarray, mode: I, width: int, rng: np.random.Generator
         q = unit(np.array([1.0, 0.0, 0.0, 0.0]) + np.cumsum(rng.normal(size=(k, 4)) * 0.3, axis=0))
         if k > 2:
             q[1] = q[0]                    # equal keys: θ = 0
-            q[2] = -q[1]                   # antipodal: the short way is no motion
+        if k > 2 and mode is not I.CUBICSPLINE:
+            # antipodal: the short way is no motion (a cubic between ±q would pass
+            # through 0 and measure nothing but float32 cancellation)
+            q[2] = -q[1]
         if mode is I.CUBICSPLINE:
             out.append(QuatTrack(f"q{j}", times, q, mode, rng.normal(size=(k, 4)) * 0.2,
                                  rng.normal(size=(k, 4)) * 0.2))

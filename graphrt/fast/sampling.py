@@ -31,6 +31,8 @@ agree within ~1e-15 in float64 and ~3e-7 in float32.
 """
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numba
 import numpy as np
 from numba.extending import overload
@@ -330,9 +332,20 @@ def _quats_cubic(t, rows, mapped, times, inv_dt, inv_step, uniform, v0, b0, v1, 
 _NO_ROWS = np.zeros(0, dtype=np.intp)
 
 
-def _plan(group) -> tuple | None:
-    """(kind, inv_step, uniform, flat_keys) of a group, computed once and kept on it;
-    None when the group is not one the kernels handle."""
+class _Plan(NamedTuple):
+    """What the kernels need of a group beyond its tables, prepared once."""
+
+    kind: int
+    times: np.ndarray     # own writeable copies: a loader's read-only key times would
+    inv_dt: np.ndarray    # otherwise make numba compile every kernel twice
+    inv_step: float
+    uniform: bool
+    flat_keys: np.ndarray  # keys as (K, g·4) for quaternions: constant/STEP rows are row copies
+
+
+def _plan(group) -> _Plan | None:
+    """The group's `_Plan`, computed once and kept on it; None when the kernels do not
+    handle the group."""
     plan = group.__dict__.get(_PLAN_ATTR)
     if plan is None:
         plan = _build_plan(group)
@@ -340,20 +353,19 @@ def _plan(group) -> tuple | None:
     return plan or None
 
 
-def _build_plan(group) -> tuple:
+def _build_plan(group) -> _Plan | tuple:
     keys = group.keys
     if keys.dtype not in (np.float64, np.float32):
         return ()
-    # Quaternion keys as (K, 4g): constant and STEP rows are then plain row copies.
-    flat = np.ascontiguousarray(keys).reshape(keys.shape[0], -1)
-    if keys.shape[0] == 1:
-        return (_CONSTANT, 0.0, False, flat)
-    kind = _KINDS.get(Interpolation(group.interpolation))
+    kind = _CONSTANT if keys.shape[0] == 1 else _KINDS.get(Interpolation(group.interpolation))
     if kind is None:
         return ()
-    step = group.segments.uniform_step
+    seg = group.segments
+    step = seg.uniform_step if kind != _CONSTANT else 0.0
     # The same float64 reciprocal as Segments.locate, so the index guess is the same.
-    return (kind, (1.0 / step) if step else 0.0, bool(step), flat)
+    return _Plan(kind, np.array(seg.times, dtype=np.float64), np.array(seg.inv_dt, dtype=np.float64),
+                 (1.0 / step) if step else 0.0, bool(step),
+                 np.ascontiguousarray(keys).reshape(keys.shape[0], -1))
 
 
 def _prepare(group, t: np.ndarray, block: np.ndarray, rows) -> tuple | None:
@@ -383,14 +395,13 @@ def sample_float_group(group, t: np.ndarray, block: np.ndarray, *, rows: np.ndar
     ready = _prepare(group, t, block, rows)
     if ready is None:
         return False
-    (kind, inv_step, uniform, _), rows, mapped = ready
-    seg = group.segments
+    (kind, times, inv_dt, inv_step, uniform, _), rows, mapped = ready
     if kind == _CONSTANT:
         return _floats_constant(t, rows, mapped, group.keys, block)
     if kind == _STEP:
-        return _floats_step(t, rows, mapped, seg.times, seg.inv_dt, inv_step, uniform, group.keys, block)
+        return _floats_step(t, rows, mapped, times, inv_dt, inv_step, uniform, group.keys, block)
     kernel = _floats_linear if kind == _LINEAR else _floats_cubic
-    return kernel(t, rows, mapped, seg.times, seg.inv_dt, inv_step, uniform, group.table, block)
+    return kernel(t, rows, mapped, times, inv_dt, inv_step, uniform, group.table, block)
 
 
 def sample_quat_group(group, t: np.ndarray, block: np.ndarray, *, rows: np.ndarray | None = None) -> bool:
@@ -403,19 +414,18 @@ def sample_quat_group(group, t: np.ndarray, block: np.ndarray, *, rows: np.ndarr
     ready = _prepare(group, t, block, rows)
     if ready is None:
         return False
-    (kind, inv_step, uniform, flat), rows, mapped = ready
-    seg = group.segments
+    (kind, times, inv_dt, inv_step, uniform, flat), rows, mapped = ready
     if kind in (_CONSTANT, _STEP):
         if block.flags.c_contiguous:       # copies of whole key rows: (T, 4g) is twice as fast
             block = block.reshape(block.shape[0], -1)
             if kind == _CONSTANT:
                 return _floats_constant(t, rows, mapped, flat, block)
-            return _floats_step(t, rows, mapped, seg.times, seg.inv_dt, inv_step, uniform, flat, block)
+            return _floats_step(t, rows, mapped, times, inv_dt, inv_step, uniform, flat, block)
         if kind == _CONSTANT:
             return _quats_constant(t, rows, mapped, group.keys, block)
-        return _quats_step(t, rows, mapped, seg.times, seg.inv_dt, inv_step, uniform, group.keys, block)
+        return _quats_step(t, rows, mapped, times, inv_dt, inv_step, uniform, group.keys, block)
     if kind == _LINEAR:
-        return _quats_linear(t, rows, mapped, seg.times, seg.inv_dt, inv_step, uniform, group.angles,
+        return _quats_linear(t, rows, mapped, times, inv_dt, inv_step, uniform, group.angles,
                              group.inv_sin, group.cot, group.tables[0], group.tables[1], block)
     v0, b0, v1, a1 = group.tables
-    return _quats_cubic(t, rows, mapped, seg.times, seg.inv_dt, inv_step, uniform, v0, b0, v1, a1, block)
+    return _quats_cubic(t, rows, mapped, times, inv_dt, inv_step, uniform, v0, b0, v1, a1, block)
