@@ -238,11 +238,14 @@ def test_nan_times_land_where_numpy_puts_them():
             check_pack(QuatPack.build(quat_tracks(times, mode, 3, rng)), t)
 
 
-def test_empty_batch():
+@pytest.mark.parametrize("k", [1, 4])
+@pytest.mark.parametrize("mode", MODES)
+def test_empty_batch(mode, k):
     rng = np.random.default_rng(0)
-    times = key_times("uniform", 4, rng)
-    group = QuatPack.build(quat_tracks(times, I.LINEAR, 2, rng)).groups[0]
-    assert sample_quat_group(group, np.zeros(0), np.empty((0, 2, 4))) is True
+    times = key_times("uniform", k, rng)
+    for layout in LAYOUTS:
+        fast(QuatPack.build(quat_tracks(times, mode, 2, rng)).groups[0], np.zeros(0), (2, 4), np.float64, layout)
+        fast(FloatPack.build(float_tracks(times, mode, 2, rng)).groups[0], np.zeros(0), (2,), np.float64, layout)
 
 
 def test_unsupported_cases_leave_the_block_alone():

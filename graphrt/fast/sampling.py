@@ -417,7 +417,7 @@ def sample_quat_group(group, t: np.ndarray, block: np.ndarray, *, rows: np.ndarr
     (kind, times, inv_dt, inv_step, uniform, flat), rows, mapped = ready
     if kind in (_CONSTANT, _STEP):
         if block.flags.c_contiguous:       # copies of whole key rows: (T, 4g) is twice as fast
-            block = block.reshape(block.shape[0], -1)
+            block = block.reshape(block.shape[0], flat.shape[1])
             if kind == _CONSTANT:
                 return _floats_constant(t, rows, mapped, flat, block)
             return _floats_step(t, rows, mapped, times, inv_dt, inv_step, uniform, flat, block)
