@@ -157,3 +157,33 @@ def test_bench_rows_name_their_backend(capsys):
     assert set(rows) == {"numpy", "numba"}
     assert rows["numpy"]["numpy_ratio"] is None and rows["numba"]["numpy_ratio"] > 0
     assert result["machine"]["numba"]
+
+
+@pytest.mark.parametrize("name", ["numpy", "numba"])
+def test_frames_keep_their_values_after_later_updates(crowd_graph, name):
+    """A Frame's arrays belong to the caller: later updates (which reuse the runtime's
+    frame buffers, and may assemble a combine in its base's arrays) never change them."""
+    from graphrt.bench.reference import reference_document
+    # Quaternion rigs whose output is a player, or a machine whose instances all sit in
+    # one clip state: outputs that live in reused buffers until copied.
+    variants = []
+    for name_out in ("body", "aim_11_p"):
+        path = crowd_graph.parent / f"out_{name_out}.yaml"
+        path.write_text(reference_document().replace("output: aimed", f"output: {name_out}"))
+        variants.append(path)
+    for path in [crowd_graph, *variants, *_graph_files()]:
+        g = graphrt.load(path, backend=name)
+        crowd = g.instantiate(40, seed=1)
+        P = g.parameters
+        for i, pname in enumerate(P.names):
+            if P.types[i] == "float":
+                lo, hi = max(P.minimum[i], -2.0), min(P.maximum[i], 3.0)
+                crowd.set(pname, np.linspace(lo, hi, 40))
+        kept = []
+        for k in range(30):
+            f = crowd.update(1 / 60)
+            kept.append((f, f.pose.floats.copy(), f.pose.quats.copy(), f.mover.copy()))
+        for f, floats, quats, mover in kept:
+            np.testing.assert_array_equal(f.pose.floats, floats, err_msg=str(path))
+            np.testing.assert_array_equal(f.pose.quats, quats, err_msg=str(path))
+            np.testing.assert_array_equal(f.mover, mover, err_msg=str(path))

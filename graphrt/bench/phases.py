@@ -30,6 +30,7 @@ PHASE_NAMES = ("sampling", "blending", "machines", "players", "mover", "graph")
 PHASES: tuple[tuple[str, str, str], ...] = (
     ("graphrt.runtime.graph", "BoundClip.sample", "sampling"),
     ("graphrt.runtime.evaluate", "sample_player", "sampling"),
+    ("graphrt.runtime.evaluate", "sample_player_rows", "sampling"),
     *((("graphrt.runtime.blend", name, "blending")) for name in (
         "dissolve", "add", "subtract", "scale", "add_scale", "multilinear", "weighted",
         "combine", "mirror", "clamp")),

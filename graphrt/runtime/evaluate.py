@@ -53,17 +53,17 @@ def evaluate_scope(st: RuntimeState, scope_id: int, rows: np.ndarray) -> tuple[P
     """The output pose (len(rows) rows) and weight of scope `scope_id` for `rows`."""
     n = rows.shape[0]
     if scope_id != 0:
-        return _evaluate_scope(st, scope_id, rows)
+        return _evaluate_scope(st, scope_id, rows)[:2]
     if n <= ROOT_CHUNK:
-        pose, w = _evaluate_scope(st, scope_id, rows)
-        if isinstance(st.graph.scopes[0].ops[st.graph.scopes[0].output], (PlayerOp, MachineOp)):
-            pose = Pose(pose.floats.copy(), pose.quats.copy())   # may be a reused buffer
+        pose, w, fresh = _evaluate_scope(st, scope_id, rows)
+        if not fresh:
+            pose = Pose(pose.floats.copy(), pose.quats.copy())   # a reused buffer
         return pose, w
     out: Pose | None = None
     weight = np.empty(n)
     for a in range(0, n, ROOT_CHUNK):
         b = min(a + ROOT_CHUNK, n)
-        pose, w = _evaluate_scope(st, scope_id, rows[a:b])
+        pose, w, _ = _evaluate_scope(st, scope_id, rows[a:b])
         if out is None:
             out = Pose(np.empty((n,) + pose.floats.shape[1:], pose.floats.dtype),
                        np.empty((n,) + pose.quats.shape[1:], pose.quats.dtype))
@@ -71,7 +71,9 @@ def evaluate_scope(st: RuntimeState, scope_id: int, rows: np.ndarray) -> tuple[P
     return out, weight
 
 
-def _evaluate_scope(st: RuntimeState, scope_id: int, rows: np.ndarray) -> tuple[Pose, np.ndarray]:
+def _evaluate_scope(st: RuntimeState, scope_id: int, rows: np.ndarray) -> tuple[Pose, np.ndarray, bool]:
+    """The scope's output pose and weight, and whether that pose is *fresh*: arrays made
+    in this call that nothing else holds (not a buffer reused from frame to frame)."""
     g = st.graph
     scope = g.scopes[scope_id]
     ops = scope.ops
@@ -113,6 +115,8 @@ def _evaluate_scope(st: RuntimeState, scope_id: int, rows: np.ndarray) -> tuple[
 
     poses: list[Pose | None] = [None] * len(ops)
     weights: list[np.ndarray | None] = [None] * len(ops)
+    fresh = [False] * len(ops)
+    reads = _readers(st, scope_id)
     for i, op in enumerate(ops):
         sel = need[i]
         if sel is None or sel is False:
@@ -126,14 +130,38 @@ def _evaluate_scope(st: RuntimeState, scope_id: int, rows: np.ndarray) -> tuple[
                 # Sampled straight into the op's full-batch buffer: no gather, no scatter.
                 poses[i], weights[i] = sample_player_rows(st, op.player, rows, sub, (scope_id, i))
                 continue
-        pose, w = _evaluate_op(st, op, rows, sub, env, poses, weights, facts[i], coefs[i])
+        if isinstance(op, MachineOp):
+            pose, w, fresh[i] = _evaluate_machine(st, op.machine, rows if sub is None else rows[sub])
+        else:
+            # A blend op may write into an input that is fresh and read by it alone.
+            into = None
+            if sub is None and op.inputs and fresh[op.inputs[0]] and reads[op.inputs[0]] == 1:
+                into = poses[op.inputs[0]]
+            pose, w = _evaluate_op(st, op, rows, sub, env, poses, weights, facts[i], coefs[i], into)
+            fresh[i] = not isinstance(op, PlayerOp)     # blend results and pose ops are new arrays
         if sub is not None:
             pose, w = _scatter(st, (scope_id, i), pose, w, sub, n)
+            fresh[i] = False
         poses[i], weights[i] = pose, w
     out = scope.output
     if poses[out] is None:   # only when n == 0
-        return g.layout.rest_pose(n, st.dtype), np.zeros(n)
-    return poses[out], weights[out]
+        return g.layout.rest_pose(n, st.dtype), np.zeros(n), True
+    return poses[out], weights[out], fresh[out]
+
+
+def _readers(st: RuntimeState, scope_id: int) -> list[int]:
+    """How many ops of the scope read each op's pose (the output counts as one more)."""
+    cache = st.__dict__.setdefault("_readers", {})
+    held = cache.get(scope_id)
+    if held is None:
+        scope = st.graph.scopes[scope_id]
+        held = [0] * len(scope.ops)
+        for op in scope.ops:
+            for j in op.inputs:
+                held[j] += 1
+        held[scope.output] += 1
+        cache[scope_id] = held
+    return held
 
 
 def _value(expr, env: Env):
@@ -219,7 +247,11 @@ def _scatter(st: RuntimeState, key: tuple[int, int], pose: Pose, w: np.ndarray, 
     return Pose(floats, quats), wf
 
 
-def _evaluate_op(st: RuntimeState, op, rows: np.ndarray, sub, env: Env, poses, weights, facts, coefs):
+def _evaluate_op(st: RuntimeState, op, rows: np.ndarray, sub, env: Env, poses, weights, facts, coefs,
+                 into: Pose | None = None):
+    """One op on rows `rows[sub]` (all of `rows` when sub is None). `into` is a fresh
+    input pose only this op reads: `combine` assembles its result there instead of in a
+    copy of it."""
     g = st.graph
     layout = g.layout
     r = rows if sub is None else rows[sub]
@@ -228,8 +260,6 @@ def _evaluate_op(st: RuntimeState, op, rows: np.ndarray, sub, env: Env, poses, w
         return sample_player(st, op.player, r)
     if isinstance(op, PoseOp):
         return _pose_op(st, op, r, env if sub is None else Env(st, r, env.machine))
-    if isinstance(op, MachineOp):
-        return evaluate_machine(st, op.machine, r)
     # An input whose coefficient is 0 on a row is passed as absent there (weight 0), in
     # pruned and unpruned runs alike: the blend then copies the other inputs exactly.
     ins = []
@@ -271,7 +301,7 @@ def _evaluate_op(st: RuntimeState, op, rows: np.ndarray, sub, env: Env, poses, w
         base, wbase = (ins[0] if op.has_base else (None, None))
         parts_in = ins[1:] if op.has_base else ins
         parts = [blend.CombinePart(p, w, op.masks[i], f[i]) for i, (p, w) in enumerate(parts_in)]
-        return blend.combine(layout, base, wbase, parts, kernels=kern)
+        return blend.combine(layout, base, wbase, parts, kernels=kern, out=into if into is base else None)
     if k == "mirror":
         (a, wa), = ins
         return blend.mirror(layout, a, wa)
@@ -357,6 +387,11 @@ def fade_weight(st: RuntimeState, mid: int, rows: np.ndarray) -> np.ndarray:
 
 
 def evaluate_machine(st: RuntimeState, mid: int, rows: np.ndarray) -> tuple[Pose, np.ndarray]:
+    """The machine's pose for `rows`: its current states' bodies, cross-dissolved where fading."""
+    return _evaluate_machine(st, mid, rows)[:2]
+
+
+def _evaluate_machine(st: RuntimeState, mid: int, rows: np.ndarray) -> tuple[Pose, np.ndarray, bool]:
     g = st.graph
     mach = g.machines[mid]
     layout = g.layout
@@ -369,8 +404,9 @@ def evaluate_machine(st: RuntimeState, mid: int, rows: np.ndarray) -> tuple[Pose
     states = np.unique(cur) if not live_src.any() else np.union1d(cur, src[live_src])
     if states.shape[0] == 1 and not any_fade:
         # Every row in one state, no fade: the body's pose is the machine's.
-        out, w_out = evaluate_scope(st, mach.states[int(states[0])].body, rows)
+        out, w_out, fresh = _evaluate_scope(st, mach.states[int(states[0])].body, rows)
     else:
+        fresh = True
         out = Pose(np.empty((n, layout.num_floats), st.dtype), np.empty((n, layout.num_quats, 4), st.dtype))
         w_out = np.zeros(n)
         if any_fade:
@@ -414,4 +450,4 @@ def evaluate_machine(st: RuntimeState, mid: int, rows: np.ndarray) -> tuple[Pose
         st.last_f[mid][at] = out.floats
         st.last_q[mid][at] = out.quats
         st.out_valid[mid, at] = True
-    return out, w_out
+    return out, w_out, fresh
