@@ -156,7 +156,16 @@ def test_sincos_polynomial_matches_numpy():
     np.testing.assert_allclose(got[:, 1], np.cos(x), rtol=0, atol=5e-16)
     wide = np.linspace(-20.0, 20.0, 801)
     got = np.array([M.sincos(float(v)) for v in wide])
-    np.testing.assert_allclose(got, np.stack([np.sin(wide), np.cos(wide)], axis=1), rtol=0, atol=1e-15)
+    np.testing.assert_allclose(got, np.stack([np.sin(wide), np.cos(wide)], axis=1), rtol=0, atol=3e-16)
+
+
+def test_atan2_pos_matches_libm():
+    rng = np.random.default_rng(0)
+    y = np.concatenate([rng.uniform(0, 1, 3000), np.logspace(-20, 0, 100), [0.0, 1.0, 0.0]])
+    x = np.concatenate([rng.uniform(0, 1, 3000), np.ones(100), [0.0, 0.0, 1.0]])
+    for a, b in ((y, x), (x, y)):
+        got = np.array([M.atan2_pos(float(u), float(v)) for u, v in zip(a, b)])
+        np.testing.assert_allclose(got, np.arctan2(a, b), rtol=0, atol=5e-16)
 
 
 def test_wrap_rounds_half_to_even_like_numpy():

@@ -26,7 +26,7 @@ from numba import types
 from numba.extending import overload
 
 __all__ = ["JIT", "like", "wrap", "sincos", "sincos_half_pi", "slerp_weights", "qmul", "qpow", "sign",
-           "geo_lerp", "acos01"]
+           "geo_lerp", "acos01", "asin_half", "atan2_pos"]
 
 #: The options of every kernel and helper of graphrt.fast. With numba's default (Python)
 #: error model a float ``a / b`` checks for a zero divisor (ZeroDivisionError), which stops
@@ -112,12 +112,28 @@ def sincos_half_pi(x):
     return s, c
 
 
+# π/2 = _PIO2_HI + _PIO2_LO + _PIO2_LO2, _PIO2_HI with 24 significant bits (a float32): q·_PIO2_HI
+# is exact in float64 for |q| < 2²⁹, so the reduction below loses nothing there.
+_PIO2_HI = float(np.float32(HALF_PI))
+_PIO2_LO = HALF_PI - _PIO2_HI
+_PIO2_LO2 = 6.123233995736766e-17             # π/2 − HALF_PI (HALF_PI is π/2 rounded)
+_TWO_OVER_PI = 2.0 / math.pi
+
+
 @numba.njit(inline="always", **JIT)
 def sincos(x):
-    """``(sin x, cos x)`` for any x: the polynomial on [−π/2, π/2], libm beyond."""
-    if abs(x) <= like(x, HALF_PI):
-        return sincos_half_pi(x)
-    return math.sin(x), math.cos(x)
+    """``(sin x, cos x)`` for any finite x, branch-free: x = q·π/2 + r with |r| ≤ π/4,
+    the polynomials of r, then the quadrant q mod 4 swaps and negates them."""
+    q = np.rint(x * like(x, _TWO_OVER_PI))
+    r = ((x - q * like(x, _PIO2_HI)) - q * like(x, _PIO2_LO)) - q * like(x, _PIO2_LO2)
+    sr, cr = sincos_half_pi(r)
+    m = int(q) & 3
+    swap = (m & 1) == 1
+    s = cr if swap else sr
+    c = sr if swap else cr
+    s = -s if (m & 2) == 2 else s
+    c = -c if ((m + 1) & 2) == 2 else c
+    return s, c
 
 
 # asin(x) = x + x·y·P(y), y = x² ≤ 1/4: P of degree 12 interpolated at Chebyshev nodes of
@@ -139,27 +155,48 @@ _A12 = 0.028918495842234482
 
 
 @numba.njit(inline="always", **JIT)
+def asin_half(x):
+    """arcsin x for x in [0, 1/2]: ``x + x·y·P(y)``, y = x²."""
+    y = x * x
+    p = like(x, _A12)
+    p = p * y + like(x, _A11)
+    p = p * y + like(x, _A10)
+    p = p * y + like(x, _A9)
+    p = p * y + like(x, _A8)
+    p = p * y + like(x, _A7)
+    p = p * y + like(x, _A6)
+    p = p * y + like(x, _A5)
+    p = p * y + like(x, _A4)
+    p = p * y + like(x, _A3)
+    p = p * y + like(x, _A2)
+    p = p * y + like(x, _A1)
+    p = p * y + like(x, _A0)
+    return x + x * (y * p)
+
+
+@numba.njit(inline="always", **JIT)
 def acos01(c):
     """arccos c for c in [0, 1], branch-free (vectorisable): ``2·asin √((1−c)/2)`` above
     1/2 (exact argument: 1 − c is exact there), ``π/2 − asin c`` below."""
     big = c > like(c, 0.5)
-    x = np.sqrt((like(c, 1.0) - c) * like(c, 0.5)) if big else c
-    y = x * x
-    p = like(c, _A12)
-    p = p * y + like(c, _A11)
-    p = p * y + like(c, _A10)
-    p = p * y + like(c, _A9)
-    p = p * y + like(c, _A8)
-    p = p * y + like(c, _A7)
-    p = p * y + like(c, _A6)
-    p = p * y + like(c, _A5)
-    p = p * y + like(c, _A4)
-    p = p * y + like(c, _A3)
-    p = p * y + like(c, _A2)
-    p = p * y + like(c, _A1)
-    p = p * y + like(c, _A0)
-    a = x + x * (y * p)
+    a = asin_half(np.sqrt((like(c, 1.0) - c) * like(c, 0.5)) if big else c)
     return like(c, 2.0) * a if big else like(c, HALF_PI) - a
+
+
+@numba.njit(inline="always", **JIT)
+def atan2_pos(y, x):
+    """atan2(y, x) for y, x ≥ 0 (an angle in [0, π/2]; 0 for (0, 0)), branch-free: with
+    ``s = y/r``, ``c = x/r``: asin s while s ≤ 1/2, else arccos c (`acos01`'s two ways)."""
+    one = like(x, 1.0)
+    r = np.sqrt(y * y + x * x)
+    inv = np.divide(one, one if r == like(x, 0.0) else r)
+    s = y * inv
+    c = x * inv
+    small = s <= like(x, 0.5)
+    big_c = c > like(x, 0.5)
+    arg = s if small else (np.sqrt((one - c) * like(x, 0.5)) if big_c else c)
+    a = asin_half(arg)
+    return a if small else (like(x, 2.0) * a if big_c else like(x, HALF_PI) - a)
 
 
 @numba.njit(inline="always", **JIT)
@@ -198,7 +235,7 @@ def qpow(w, x, y, z, f):
     for |v| < 1e-12."""
     sgn = np.copysign(like(w, 1.0), w)
     vn = np.sqrt(x * x + y * y + z * z)
-    half = math.atan2(vn, abs(w))
+    half = atan2_pos(vn, abs(w))
     s, c = sincos(f * half)
     k = f if vn < like(w, 1e-12) else np.divide(s, vn)
     k = k * sgn

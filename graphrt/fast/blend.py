@@ -97,10 +97,25 @@ def _lerp_kernel(af, bf, aq, bq, t, kinds, period, inv_period, has_angle, of, oq
         _slerp_row(aq, bq, r, None, tt, oq, dots, w0s, w1s)
 
 
+@numba.njit(inline="always", **JIT)
+def _qmul_row(bq, pq, pr, r, oq, n):
+    """``oq[:, r, s] = bq[:, r, s] ⊗ pq[:, pr, s]`` for every slot s (inputs read first)."""
+    for s in range(n):
+        w, x, y, z = qmul(bq[0, r, s], bq[1, r, s], bq[2, r, s], bq[3, r, s],
+                          pq[0, pr, s], pq[1, pr, s], pq[2, pr, s], pq[3, pr, s])
+        oq[0, r, s] = w
+        oq[1, r, s] = x
+        oq[2, r, s] = y
+        oq[3, r, s] = z
+
+
 @numba.njit(**JIT)
 def _additive_kernel(bf, df, bq, dq, f, kinds, of, oq):
+    """With a factor, each row's ``delta^f`` goes to a scratch row first (the branch-free,
+    vectorised pass), then ``base ⊗`` it to `oq`."""
     rows, m = bf.shape
     n = bq.shape[2]
+    powed = np.empty((4, 1, n), dtype=oq.dtype)
     for r in range(rows):
         if f is None:
             for j in range(m):
@@ -108,13 +123,7 @@ def _additive_kernel(bf, df, bq, dq, f, kinds, of, oq):
                     of[r, j] = bf[r, j] * df[r, j]
                 else:
                     of[r, j] = bf[r, j] + df[r, j]
-            for s in range(n):
-                w, x, y, z = qmul(bq[0, r, s], bq[1, r, s], bq[2, r, s], bq[3, r, s],
-                                  dq[0, r, s], dq[1, r, s], dq[2, r, s], dq[3, r, s])
-                oq[0, r, s] = w
-                oq[1, r, s] = x
-                oq[2, r, s] = y
-                oq[3, r, s] = z
+            _qmul_row(bq, dq, r, r, oq, n)
         else:
             fr = f[r]
             for j in range(m):
@@ -125,11 +134,11 @@ def _additive_kernel(bf, df, bq, dq, f, kinds, of, oq):
                     of[r, j] = bf[r, j] + dv * fr
             for s in range(n):
                 pw, px, py, pz = qpow(dq[0, r, s], dq[1, r, s], dq[2, r, s], dq[3, r, s], fr)
-                w, x, y, z = qmul(bq[0, r, s], bq[1, r, s], bq[2, r, s], bq[3, r, s], pw, px, py, pz)
-                oq[0, r, s] = w
-                oq[1, r, s] = x
-                oq[2, r, s] = y
-                oq[3, r, s] = z
+                powed[0, 0, s] = pw
+                powed[1, 0, s] = px
+                powed[2, 0, s] = py
+                powed[3, 0, s] = pz
+            _qmul_row(bq, powed, 0, r, oq, n)
 
 
 @numba.njit(**JIT)
