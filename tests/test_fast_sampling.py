@@ -228,6 +228,18 @@ def test_slerp_edge_cases(dtype):
     np.testing.assert_allclose(abs(fast(group, np.array([2.5]), (1, 4), dtype)[0, 0] @ q0), np.sqrt(0.5), atol=1e-6)
 
 
+@pytest.mark.parametrize("layout", LAYOUTS)
+@pytest.mark.parametrize("dtype", DTYPES)
+def test_cubic_quaternion_through_zero_is_nan_as_numpy(dtype, layout):
+    """A cubic curve at the zero quaternion normalises to NaN (numpy's 0/0), not an error."""
+    track = QuatTrack("zero", np.array([0.0, 1.0]), np.zeros((2, 4)), I.CUBICSPLINE, np.zeros((2, 4)),
+                      np.zeros((2, 4)))
+    group = QuatPack.build([track, track], dtype=dtype).groups[0]
+    t = np.array([-1.0, 0.0, 0.5, 1.0])
+    got = fast(group, t, (2, 4), dtype, layout)
+    assert np.isnan(got).all() and np.isnan(reference(group, t, (2, 4), dtype)).all()
+
+
 def test_nan_times_land_where_numpy_puts_them():
     rng = np.random.default_rng(5)
     t = np.array([np.nan, 0.5, np.nan])

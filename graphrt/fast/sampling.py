@@ -46,6 +46,7 @@ _jit = numba.njit(cache=True, nogil=True, fastmath=False, boundscheck=False)
 _CONSTANT, _STEP, _LINEAR, _CUBIC = 0, 1, 2, 3
 _KINDS = {Interpolation.STEP: _STEP, Interpolation.LINEAR: _LINEAR, Interpolation.CUBICSPLINE: _CUBIC}
 _PLAN_ATTR = "_fast_sampling_plan"
+_CM_ATTR = "_fast_sampling_component_major"
 
 
 # ---------------------------------------------------------------------------------------
@@ -318,11 +319,97 @@ def _quats_cubic(t, rows, mapped, times, inv_dt, inv_step, uniform, v0, b0, v1, 
             qx = v0[i, j, 1] * h0 + b0[i, j, 1] * h1 + v1[i, j, 1] * h2 + a1[i, j, 1] * h3
             qy = v0[i, j, 2] * h0 + b0[i, j, 2] * h1 + v1[i, j, 2] * h2 + a1[i, j, 2] * h3
             qz = v0[i, j, 3] * h0 + b0[i, j, 3] * h1 + v1[i, j, 3] * h2 + a1[i, j, 3] * h3
-            inv = one / np.sqrt(qw * qw + qx * qx + qy * qy + qz * qz)   # 1/0 = inf, as numpy's q/0
+            # np.divide: 1/0 = inf (so 0·inf = NaN, as numpy's 0/0) where `/` would raise
+            inv = np.divide(one, np.sqrt(qw * qw + qx * qx + qy * qy + qz * qz))
             block[o, j, 0] = qw * inv
             block[o, j, 1] = qx * inv
             block[o, j, 2] = qy * inv
             block[o, j, 3] = qz * inv
+    return True
+
+
+# ---------------------------------------------------------------------------------------
+# Component-major quaternion kernels: block seen as (4, T, g) C-contiguous
+# ---------------------------------------------------------------------------------------
+# The runtime's poses keep quaternions as (4, B, N) buffers; written component by
+# component with tables in the same (…, 4, g) order, the joint loop is unit-stride on
+# both sides and vectorises (float32 gains the most: 2.5× over the (T, g, 4) loop).
+@_jit
+def _cm_constant(t, rows, mapped, keys_t, block_t) -> bool:
+    n = t.shape[0]
+    if not _rows_fit(n, rows, mapped, block_t.shape[1]):
+        return False
+    for r in range(n):
+        o = rows[r] if mapped else r
+        for c in range(4):
+            for j in range(block_t.shape[2]):
+                block_t[c, o, j] = keys_t[0, c, j]
+    return True
+
+
+@_jit
+def _cm_step(t, rows, mapped, times, inv_dt, inv_step, uniform, keys_t, block_t) -> bool:
+    n = t.shape[0]
+    if not _rows_fit(n, rows, mapped, block_t.shape[1]):
+        return False
+    for r in range(n):
+        o = rows[r] if mapped else r
+        k = _step_key(t[r], times, inv_dt, inv_step, uniform)
+        for c in range(4):
+            for j in range(block_t.shape[2]):
+                block_t[c, o, j] = keys_t[k, c, j]
+    return True
+
+
+@_jit
+def _cm_linear(t, rows, mapped, times, inv_dt, inv_step, uniform, angles, inv_sin, cot, q0_t, q1_t,
+               block_t) -> bool:
+    """`_quats_linear` with (K-1, 4, g) key tables into a (4, T, g) block."""
+    n = t.shape[0]
+    if not _rows_fit(n, rows, mapped, block_t.shape[1]):
+        return False
+    g = block_t.shape[2]
+    w0 = np.empty(g, dtype=q0_t.dtype)
+    w1 = np.empty(g, dtype=q0_t.dtype)
+    for r in range(n):
+        o = rows[r] if mapped else r
+        i, u = _locate(t[r], times, inv_dt, inv_step, uniform)
+        w0[0] = u
+        uu = w0[0]
+        for j in range(g):
+            s, c = _sin_cos(uu * angles[i, j])
+            w1[j] = inv_sin[i, j] * s
+            w0[j] = c - cot[i, j] * s
+        for k in range(4):
+            for j in range(g):
+                block_t[k, o, j] = w0[j] * q0_t[i, k, j] + w1[j] * q1_t[i, k, j]
+    return True
+
+
+@_jit
+def _cm_cubic(t, rows, mapped, times, inv_dt, inv_step, uniform, v0, b0, v1, a1, block_t) -> bool:
+    """`_quats_cubic` with (K-1, 4, g) tables into a (4, T, g) block."""
+    n = t.shape[0]
+    if not _rows_fit(n, rows, mapped, block_t.shape[1]):
+        return False
+    h = np.empty(5, dtype=v0.dtype)
+    h[4] = 1.0
+    one = h[4]
+    for r in range(n):
+        o = rows[r] if mapped else r
+        i, u = _locate(t[r], times, inv_dt, inv_step, uniform)
+        _hermite(h, u)
+        h0, h1, h2, h3 = h[0], h[1], h[2], h[3]
+        for j in range(block_t.shape[2]):
+            qw = v0[i, 0, j] * h0 + b0[i, 0, j] * h1 + v1[i, 0, j] * h2 + a1[i, 0, j] * h3
+            qx = v0[i, 1, j] * h0 + b0[i, 1, j] * h1 + v1[i, 1, j] * h2 + a1[i, 1, j] * h3
+            qy = v0[i, 2, j] * h0 + b0[i, 2, j] * h1 + v1[i, 2, j] * h2 + a1[i, 2, j] * h3
+            qz = v0[i, 3, j] * h0 + b0[i, 3, j] * h1 + v1[i, 3, j] * h2 + a1[i, 3, j] * h3
+            inv = np.divide(one, np.sqrt(qw * qw + qx * qx + qy * qy + qz * qz))
+            block_t[0, o, j] = qw * inv
+            block_t[1, o, j] = qx * inv
+            block_t[2, o, j] = qy * inv
+            block_t[3, o, j] = qz * inv
     return True
 
 
@@ -366,6 +453,18 @@ def _build_plan(group) -> _Plan | tuple:
     return _Plan(kind, np.array(seg.times, dtype=np.float64), np.array(seg.inv_dt, dtype=np.float64),
                  (1.0 / step) if step else 0.0, bool(step),
                  np.ascontiguousarray(keys).reshape(keys.shape[0], -1))
+
+
+def _component_major_tables(group) -> tuple[np.ndarray, ...]:
+    """The group's key tables as (…, 4, g) copies for component-major blocks, built on
+    the first such call and kept (one more copy of the quaternion keys)."""
+    tables = group.__dict__.get(_CM_ATTR)
+    if tables is None:
+        source = (group.keys,) if group.keys.shape[0] == 1 or group.interpolation is Interpolation.STEP \
+            else group.tables
+        tables = tuple(np.ascontiguousarray(np.swapaxes(x, 1, 2)) for x in source)
+        object.__setattr__(group, _CM_ATTR, tables)
+    return tables
 
 
 def _prepare(group, t: np.ndarray, block: np.ndarray, rows) -> tuple | None:
@@ -415,6 +514,17 @@ def sample_quat_group(group, t: np.ndarray, block: np.ndarray, *, rows: np.ndarr
     if ready is None:
         return False
     (kind, times, inv_dt, inv_step, uniform, flat), rows, mapped = ready
+    block_t = block.transpose(2, 0, 1)
+    if block_t.flags.c_contiguous:         # a view of a (4, T, g) buffer
+        tables = _component_major_tables(group)
+        if kind == _CONSTANT:
+            return _cm_constant(t, rows, mapped, tables[0], block_t)
+        if kind == _STEP:
+            return _cm_step(t, rows, mapped, times, inv_dt, inv_step, uniform, tables[0], block_t)
+        if kind == _LINEAR:
+            return _cm_linear(t, rows, mapped, times, inv_dt, inv_step, uniform, group.angles, group.inv_sin,
+                              group.cot, tables[0], tables[1], block_t)
+        return _cm_cubic(t, rows, mapped, times, inv_dt, inv_step, uniform, *tables, block_t)
     if kind in (_CONSTANT, _STEP):
         if block.flags.c_contiguous:       # copies of whole key rows: (T, 4g) is twice as fast
             block = block.reshape(block.shape[0], flat.shape[1])
