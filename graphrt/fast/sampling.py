@@ -302,29 +302,38 @@ def _quats_linear(t, rows, mapped, times, inv_dt, inv_step, uniform, angles, inv
 
 @_jit
 def _quats_cubic(t, rows, mapped, times, inv_dt, inv_step, uniform, v0, b0, v1, a1, block) -> bool:
-    """Hermite curve of the stored (unnormalised) keys and tangents, then normalised."""
+    """Hermite curve of the stored (unnormalised) keys and tangents, then normalised.
+
+    Tables are the (K-1, 4, g) component-major copies: the curve of one row goes to a
+    (4, g) scratch in unit-stride (vectorised) loops, then out to the (T, g, 4) block.
+    """
     n = t.shape[0]
     if not _rows_fit(n, rows, mapped, block.shape[0]):
         return False
+    g = block.shape[1]
     h = np.empty(5, dtype=v0.dtype)
     h[4] = 1.0
     one = h[4]                             # 1 in the tables' dtype
+    q = np.empty((4, g), dtype=v0.dtype)
+    inv = np.empty(g, dtype=v0.dtype)
     for r in range(n):
         o = rows[r] if mapped else r
         i, u = _locate(t[r], times, inv_dt, inv_step, uniform)
         _hermite(h, u)
         h0, h1, h2, h3 = h[0], h[1], h[2], h[3]
-        for j in range(block.shape[1]):
-            qw = v0[i, j, 0] * h0 + b0[i, j, 0] * h1 + v1[i, j, 0] * h2 + a1[i, j, 0] * h3
-            qx = v0[i, j, 1] * h0 + b0[i, j, 1] * h1 + v1[i, j, 1] * h2 + a1[i, j, 1] * h3
-            qy = v0[i, j, 2] * h0 + b0[i, j, 2] * h1 + v1[i, j, 2] * h2 + a1[i, j, 2] * h3
-            qz = v0[i, j, 3] * h0 + b0[i, j, 3] * h1 + v1[i, j, 3] * h2 + a1[i, j, 3] * h3
+        for k in range(4):
+            for j in range(g):
+                q[k, j] = v0[i, k, j] * h0 + b0[i, k, j] * h1 + v1[i, k, j] * h2 + a1[i, k, j] * h3
+        for j in range(g):
             # np.divide: 1/0 = inf (so 0·inf = NaN, as numpy's 0/0) where `/` would raise
-            inv = np.divide(one, np.sqrt(qw * qw + qx * qx + qy * qy + qz * qz))
-            block[o, j, 0] = qw * inv
-            block[o, j, 1] = qx * inv
-            block[o, j, 2] = qy * inv
-            block[o, j, 3] = qz * inv
+            inv[j] = np.divide(one, np.sqrt(q[0, j] * q[0, j] + q[1, j] * q[1, j]
+                                            + q[2, j] * q[2, j] + q[3, j] * q[3, j]))
+        for j in range(g):
+            a = inv[j]
+            block[o, j, 0] = q[0, j] * a
+            block[o, j, 1] = q[1, j] * a
+            block[o, j, 2] = q[2, j] * a
+            block[o, j, 3] = q[3, j] * a
     return True
 
 
@@ -456,8 +465,9 @@ def _build_plan(group) -> _Plan | tuple:
 
 
 def _component_major_tables(group) -> tuple[np.ndarray, ...]:
-    """The group's key tables as (…, 4, g) copies for component-major blocks, built on
-    the first such call and kept (one more copy of the quaternion keys)."""
+    """The group's key tables as (…, 4, g) copies, built on first use and kept (one more
+    copy of the quaternion keys): for component-major blocks, and for every CUBICSPLINE
+    block (unit-stride curve loops)."""
     tables = group.__dict__.get(_CM_ATTR)
     if tables is None:
         source = (group.keys,) if group.keys.shape[0] == 1 or group.interpolation is Interpolation.STEP \
@@ -537,5 +547,5 @@ def sample_quat_group(group, t: np.ndarray, block: np.ndarray, *, rows: np.ndarr
     if kind == _LINEAR:
         return _quats_linear(t, rows, mapped, times, inv_dt, inv_step, uniform, group.angles,
                              group.inv_sin, group.cot, group.tables[0], group.tables[1], block)
-    v0, b0, v1, a1 = group.tables
-    return _quats_cubic(t, rows, mapped, times, inv_dt, inv_step, uniform, v0, b0, v1, a1, block)
+    return _quats_cubic(t, rows, mapped, times, inv_dt, inv_step, uniform, *_component_major_tables(group),
+                        block)
