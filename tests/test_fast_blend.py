@@ -116,6 +116,7 @@ def set_edge_rows(layout: PoseLayout, a: Pose, b: Pose) -> None:
         a.floats[3, col], b.floats[3, col] = np.pi - 0.01, -np.pi + 0.01
         a.floats[4, col], b.floats[4, col] = -np.pi + 0.02, np.pi - 0.03
     for col in layout.scale:
+        a.floats[2, col] = b.floats[2, col] = 1.3         # a constant scale
         a.floats[4, col], b.floats[4, col] = 0.0, 1.5
         a.floats[5, col], b.floats[5, col] = -0.5, 2.0
 
@@ -271,7 +272,7 @@ def test_additive_matches_reference(layout, dtype, memory, alias, factor):
     delta.quats[7] = (-1.0, 1e-14, 0.0, 0.0)                # |v| < 1e-12, w < 0
     delta.quats[8] *= -1.0                                  # the other hemisphere
     for col in layout.scale:
-        delta.floats[9, col], delta.floats[10, col] = 0.0, -1.5
+        delta.floats[9, col], delta.floats[10, col], delta.floats[11, col] = 0.0, -1.5, 1.0
     f = None
     if factor == "random":
         f = rng.uniform(-3.0, 3.0, batch).astype(dtype)
@@ -291,6 +292,9 @@ def weighted_case(layout, kk: int, dtype, memory: str, seed: int):
     rng = np.random.default_rng(seed)
     batch = 24
     poses = [random_pose(layout, batch, rng, dtype, memory) for _ in range(kk)]
+    for p in poses:
+        p.floats[3, layout.scale] = 1.0                      # unit scales: log 0, exp 0
+        p.floats[4, layout.scale] = -1.0                     # non-positive: left out of the mean
     clean = [p.copy() for p in poses]
     c = rng.uniform(0, 1, (batch, kk))
     c[rng.uniform(size=(batch, kk)) < 0.3] = 0.0

@@ -251,7 +251,10 @@ def sign(x):
 @numba.njit(inline="always", **JIT)
 def geo_lerp(a, b, t):
     """``a·(b/a)^t`` where both are positive, else the plain lerp ``a + t·(b − a)``
-    (`graphrt.runtime.blend._geo_lerp`)."""
+    (`graphrt.runtime.blend._geo_lerp`). Equal finite values (a constant scale, the usual
+    case) give `a` without the pow, as the reference does with ``a·1^t``."""
+    if a == b and abs(a) < like(a, math.inf):
+        return a
     if a > like(a, 0.0) and b > like(a, 0.0):
         return a * np.power(np.divide(b, a), t)
     return a + t * (b - a)

@@ -44,15 +44,24 @@ _DTYPES = (np.dtype(np.float64), np.dtype(np.float32))
 # ---------------------------------------------------------------------------------------
 # Kernels
 # ---------------------------------------------------------------------------------------
+# Float columns reach the kernels as two index arrays: `lin` (linear and angle kinds:
+# ``a + wrap(b − a)·t``, the wrap applied to every one of them when the layout has
+# angles, as the reference does — period 0 leaves linear columns alone) and `sca` (scale
+# kind: geometric). Loops over one kind have no per-column branch, so they vectorise.
+
 @numba.njit(inline="always", **JIT)
-def _lerp_float(av, bv, tt, kind, period, inv_period, has_angle):
-    """One float of `_float_lerp`: geometric for scale kind, else ``a + wrap(b − a)·t``."""
-    if kind == KIND_SCALE:
-        return geo_lerp(av, bv, tt)
-    d = bv - av
-    if has_angle:
-        d = wrap(d, period, inv_period)
-    return av + d * tt
+def _lerp_floats(af, bf, ra, rb, tt, lin, sca, period, inv_period, has_angle, of, ro):
+    """Row `ro` of `of` = the by-kind lerp of row `ra` of `af` and `rb` of `bf`."""
+    for i in range(lin.shape[0]):
+        j = lin[i]
+        av = af[ra, j]
+        d = bf[rb, j] - av
+        if has_angle:
+            d = wrap(d, period[j], inv_period[j])
+        of[ro, j] = av + d * tt
+    for i in range(sca.shape[0]):
+        j = sca[i]
+        of[ro, j] = geo_lerp(af[ra, j], bf[rb, j], tt)
 
 
 # Quaternion arrays reach the kernels as component planes ``q[c, r, s]`` (the (4, B, N)
@@ -84,16 +93,15 @@ def _slerp_row(aq, bq, r, slots, tt, oq, dots, w0s, w1s):
 
 
 @numba.njit(**JIT)
-def _lerp_kernel(af, bf, aq, bq, t, kinds, period, inv_period, has_angle, of, oq):
-    rows, m = af.shape
+def _lerp_kernel(af, bf, aq, bq, t, lin, sca, period, inv_period, has_angle, of, oq):
+    rows = af.shape[0]
     n = aq.shape[2]
     dots = np.empty(n, dtype=oq.dtype)
     w0s = np.empty(n, dtype=oq.dtype)
     w1s = np.empty(n, dtype=oq.dtype)
     for r in range(rows):
         tt = t[r]
-        for j in range(m):
-            of[r, j] = _lerp_float(af[r, j], bf[r, j], tt, kinds[j], period[j], inv_period[j], has_angle)
+        _lerp_floats(af, bf, r, r, tt, lin, sca, period, inv_period, has_angle, of, r)
         _slerp_row(aq, bq, r, None, tt, oq, dots, w0s, w1s)
 
 
@@ -110,28 +118,31 @@ def _qmul_row(bq, pq, pr, r, oq, n):
 
 
 @numba.njit(**JIT)
-def _additive_kernel(bf, df, bq, dq, f, kinds, of, oq):
+def _additive_kernel(bf, df, bq, dq, f, lin, sca, of, oq):
     """With a factor, each row's ``delta^f`` goes to a scratch row first (the branch-free,
     vectorised pass), then ``base ⊗`` it to `oq`."""
-    rows, m = bf.shape
+    rows = bf.shape[0]
     n = bq.shape[2]
     powed = np.empty((4, 1, n), dtype=oq.dtype)
     for r in range(rows):
         if f is None:
-            for j in range(m):
-                if kinds[j] == KIND_SCALE:
-                    of[r, j] = bf[r, j] * df[r, j]
-                else:
-                    of[r, j] = bf[r, j] + df[r, j]
+            for i in range(lin.shape[0]):
+                j = lin[i]
+                of[r, j] = bf[r, j] + df[r, j]
+            for i in range(sca.shape[0]):
+                j = sca[i]
+                of[r, j] = bf[r, j] * df[r, j]
             _qmul_row(bq, dq, r, r, oq, n)
         else:
             fr = f[r]
-            for j in range(m):
+            for i in range(lin.shape[0]):
+                j = lin[i]
+                of[r, j] = bf[r, j] + df[r, j] * fr
+            for i in range(sca.shape[0]):
+                j = sca[i]
                 dv = df[r, j]
-                if kinds[j] == KIND_SCALE:
-                    of[r, j] = bf[r, j] * (np.power(abs(dv), fr) * sign(dv))
-                else:
-                    of[r, j] = bf[r, j] + dv * fr
+                # |d|^f·sign d; d = 1 (an unscaled delta) gives the base exactly without pow
+                of[r, j] = bf[r, j] if dv == 1.0 else bf[r, j] * (np.power(abs(dv), fr) * sign(dv))
             for s in range(n):
                 pw, px, py, pz = qpow(dq[0, r, s], dq[1, r, s], dq[2, r, s], dq[3, r, s], fr)
                 powed[0, 0, s] = pw
@@ -142,7 +153,7 @@ def _additive_kernel(bf, df, bq, dq, f, kinds, of, oq):
 
 
 @numba.njit(**JIT)
-def _weighted_kernel(fl, ql, e, used, heavy, kinds, period, inv_period, has_angle, of, oq):
+def _weighted_kernel(fl, ql, e, used, heavy, lin, sca, period, inv_period, has_angle, of, oq):
     """`fl` / `ql`: homogeneous tuples of the K inputs' floats and quaternion planes. Per
     row the sums run in small scratch rows (so `out` may be an input); inputs with e = 0
     on a row are skipped there. A row whose heaviest coefficient is 0 (dead: the caller
@@ -155,8 +166,10 @@ def _weighted_kernel(fl, ql, e, used, heavy, kinds, period, inv_period, has_angl
     for r in range(rows):
         hk = heavy[r]
         if not e[r, hk] > zero:
-            for j in range(m):
-                of[r, j] = 1.0 if kinds[j] == KIND_SCALE else 0.0
+            for i in range(lin.shape[0]):
+                of[r, lin[i]] = 0.0
+            for i in range(sca.shape[0]):
+                of[r, sca[i]] = 1.0
             for s in range(n):
                 oq[0, r, s] = 1.0
                 oq[1, r, s] = 0.0
@@ -173,22 +186,26 @@ def _weighted_kernel(fl, ql, e, used, heavy, kinds, period, inv_period, has_angl
             if ek == zero:
                 continue
             x = fl[k]
-            for j in range(m):
-                v = x[r, j]
-                if kinds[j] == KIND_SCALE:
-                    if v > zero:
-                        acc[j] += ek * math.log(v)
-                elif has_angle:
-                    acc[j] += wrap(v - ref[r, j], period[j], inv_period[j]) * ek
-                else:
-                    acc[j] += v * ek
-        for j in range(m):
-            if kinds[j] == KIND_SCALE:
-                of[r, j] = math.exp(acc[j])
-            elif has_angle:
-                of[r, j] = acc[j] + ref[r, j]
+            if has_angle:
+                for i in range(lin.shape[0]):
+                    j = lin[i]
+                    acc[j] += wrap(x[r, j] - ref[r, j], period[j], inv_period[j]) * ek
             else:
-                of[r, j] = acc[j]
+                for i in range(lin.shape[0]):
+                    j = lin[i]
+                    acc[j] += x[r, j] * ek
+            for i in range(sca.shape[0]):
+                j = sca[i]
+                v = x[r, j]
+                if v > zero and v != 1.0:          # log 1 = 0 adds nothing
+                    acc[j] += ek * math.log(v)
+        for i in range(lin.shape[0]):
+            j = lin[i]
+            of[r, j] = acc[j] + ref[r, j] if has_angle else acc[j]
+        for i in range(sca.shape[0]):
+            j = sca[i]
+            lg = acc[j]
+            of[r, j] = 1.0 if lg == zero else math.exp(lg)     # exp 0 = 1 exactly
         # -- quaternions: normalised Σ e·±q on the heaviest input's hemisphere
         if n == 0:
             continue
@@ -229,7 +246,7 @@ def _weighted_kernel(fl, ql, e, used, heavy, kinds, period, inv_period, has_angl
 
 
 @numba.njit(**JIT)
-def _combine_kernel(rf, pf, rq, pq, fc, qc, alpha, kinds, period, inv_period, has_angle):
+def _combine_kernel(rf, pf, rq, pq, lin, sca, qc, alpha, period, inv_period, has_angle):
     rows = rf.shape[0]
     n = qc.shape[0]
     dots = np.empty(n, dtype=rq.dtype)
@@ -240,9 +257,7 @@ def _combine_kernel(rf, pf, rq, pq, fc, qc, alpha, kinds, period, inv_period, ha
         a = alpha[r]
         if not a > zero:
             continue
-        for i in range(fc.shape[0]):
-            j = fc[i]
-            rf[r, j] = _lerp_float(rf[r, j], pf[r, j], a, kinds[j], period[j], inv_period[j], has_angle)
+        _lerp_floats(rf, pf, r, r, a, lin, sca, period, inv_period, has_angle, rf, r)
         _slerp_row(rq, pq, r, qc, a, rq, dots, w0s, w1s)
 
 
@@ -278,9 +293,24 @@ def _planes(q: np.ndarray) -> np.ndarray:
     return q.transpose(2, 0, 1)
 
 
-def _layout_arrays(layout: PoseLayout, dtype: np.dtype) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _columns(layout: PoseLayout, cols: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, bool]:
+    """``(lin, sca, has_angle)`` of all float columns or of the subset `cols`: the linear
+    and angle columns, the scale columns, whether any is an angle. Cached on the layout
+    (per subset, by its contents)."""
+    key = ("fast.blend.columns", None if cols is None else cols.tobytes())
+    hit = layout._cache.get(key)
+    if hit is None:
+        idx = np.arange(layout.num_floats, dtype=np.intp) if cols is None else cols
+        kinds = layout.kinds[idx]
+        hit = (np.ascontiguousarray(idx[kinds != KIND_SCALE]), np.ascontiguousarray(idx[kinds == KIND_SCALE]),
+               bool(np.any(kinds == KIND_ANGLE)))
+        layout._cache[key] = hit
+    return hit
+
+
+def _periods(layout: PoseLayout, dtype: np.dtype) -> tuple[np.ndarray, np.ndarray]:
     c = layout.constants(dtype)
-    return layout.kinds, c["period"], c["inv_period"]
+    return c["period"], c["inv_period"]
 
 
 def lerp_pose(layout: PoseLayout, a: Pose, b: Pose, t: np.ndarray, out: Pose) -> bool:
@@ -292,9 +322,10 @@ def lerp_pose(layout: PoseLayout, a: Pose, b: Pose, t: np.ndarray, out: Pose) ->
     tv = _row_vector(t, a.batch, dtype)
     if tv is None:
         return False
-    kinds, period, inv_period = _layout_arrays(layout, dtype)
-    _lerp_kernel(a.floats, b.floats, _planes(a.quats), _planes(b.quats), tv, kinds, period, inv_period,
-                 layout.has_angles, out.floats, _planes(out.quats))
+    lin, sca, has_angle = _columns(layout)
+    period, inv_period = _periods(layout, dtype)
+    _lerp_kernel(a.floats, b.floats, _planes(a.quats), _planes(b.quats), tv, lin, sca, period, inv_period,
+                 has_angle, out.floats, _planes(out.quats))
     return True
 
 
@@ -310,7 +341,8 @@ def additive(layout: PoseLayout, base: Pose, delta: Pose, f: np.ndarray | None, 
         fv = _row_vector(f, base.batch, dtype)
         if fv is None:
             return False
-    _additive_kernel(base.floats, delta.floats, _planes(base.quats), _planes(delta.quats), fv, layout.kinds,
+    lin, sca, _ = _columns(layout)
+    _additive_kernel(base.floats, delta.floats, _planes(base.quats), _planes(delta.quats), fv, lin, sca,
                      out.floats, _planes(out.quats))
     return True
 
@@ -361,9 +393,10 @@ def weighted_pose(layout: PoseLayout, poses: Sequence[Pose], e: np.ndarray, used
     ql = _uniform([_planes(p.quats) for p in poses], used)
     if fl is None or ql is None:
         return False
-    kinds, period, inv_period = _layout_arrays(layout, dtype)
-    _weighted_kernel(fl, ql, e, np.asarray(used, dtype=np.intp), heavy, kinds, period, inv_period,
-                     layout.has_angles, out.floats, _planes(out.quats))
+    lin, sca, has_angle = _columns(layout)
+    period, inv_period = _periods(layout, dtype)
+    _weighted_kernel(fl, ql, e, np.asarray(used, dtype=np.intp), heavy, lin, sca, period, inv_period,
+                     has_angle, out.floats, _planes(out.quats))
     return True
 
 
@@ -380,8 +413,8 @@ def combine_part(layout: PoseLayout, result: Pose, part: Pose, fc: np.ndarray, q
         return False
     fc = np.asarray(fc, dtype=np.intp)
     qc = np.asarray(qc, dtype=np.intp)
-    kinds, period, inv_period = _layout_arrays(layout, dtype)
-    has_angle = bool(np.any(layout.kinds[fc] == KIND_ANGLE)) if fc.size else False
-    _combine_kernel(result.floats, part.floats, _planes(result.quats), _planes(part.quats), fc, qc, av, kinds,
+    lin, sca, has_angle = _columns(layout, fc)
+    period, inv_period = _periods(layout, dtype)
+    _combine_kernel(result.floats, part.floats, _planes(result.quats), _planes(part.quats), lin, sca, qc, av,
                     period, inv_period, has_angle)
     return True
