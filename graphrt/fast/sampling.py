@@ -151,9 +151,6 @@ def _sin_cos_typed(x):
     return lambda x: _sin_cos64(x)
 
 
-# ---------------------------------------------------------------------------------------
-# Float kernels: block (T, g)
-# ---------------------------------------------------------------------------------------
 @_jit
 def _rows_fit(n: int, rows: np.ndarray, mapped: bool, rows_out: int) -> bool:
     """With `mapped`, whether rows (n,) are all output rows in [0, rows_out)."""
@@ -166,6 +163,9 @@ def _rows_fit(n: int, rows: np.ndarray, mapped: bool, rows_out: int) -> bool:
     return True
 
 
+# ---------------------------------------------------------------------------------------
+# Float kernels: block (T, g)
+# ---------------------------------------------------------------------------------------
 @_jit
 def _floats_constant(t, rows, mapped, keys, block) -> bool:
     """Also quaternion keys seen as (1, 4g) into a (T, 4g) block."""
@@ -464,14 +464,13 @@ def _build_plan(group) -> _Plan | tuple:
                  np.ascontiguousarray(keys).reshape(keys.shape[0], -1))
 
 
-def _component_major_tables(group) -> tuple[np.ndarray, ...]:
+def _component_major_tables(group, kind: int) -> tuple[np.ndarray, ...]:
     """The group's key tables as (…, 4, g) copies, built on first use and kept (one more
     copy of the quaternion keys): for component-major blocks, and for every CUBICSPLINE
     block (unit-stride curve loops)."""
     tables = group.__dict__.get(_CM_ATTR)
     if tables is None:
-        source = (group.keys,) if group.keys.shape[0] == 1 or group.interpolation is Interpolation.STEP \
-            else group.tables
+        source = (group.keys,) if kind in (_CONSTANT, _STEP) else group.tables
         tables = tuple(np.ascontiguousarray(np.swapaxes(x, 1, 2)) for x in source)
         object.__setattr__(group, _CM_ATTR, tables)
     return tables
@@ -526,7 +525,7 @@ def sample_quat_group(group, t: np.ndarray, block: np.ndarray, *, rows: np.ndarr
     (kind, times, inv_dt, inv_step, uniform, flat), rows, mapped = ready
     block_t = block.transpose(2, 0, 1)
     if block_t.flags.c_contiguous:         # a view of a (4, T, g) buffer
-        tables = _component_major_tables(group)
+        tables = _component_major_tables(group, kind)
         if kind == _CONSTANT:
             return _cm_constant(t, rows, mapped, tables[0], block_t)
         if kind == _STEP:
@@ -547,5 +546,5 @@ def sample_quat_group(group, t: np.ndarray, block: np.ndarray, *, rows: np.ndarr
     if kind == _LINEAR:
         return _quats_linear(t, rows, mapped, times, inv_dt, inv_step, uniform, group.angles,
                              group.inv_sin, group.cot, group.tables[0], group.tables[1], block)
-    return _quats_cubic(t, rows, mapped, times, inv_dt, inv_step, uniform, *_component_major_tables(group),
-                        block)
+    v0, b0, v1, a1 = _component_major_tables(group, kind)
+    return _quats_cubic(t, rows, mapped, times, inv_dt, inv_step, uniform, v0, b0, v1, a1, block)
