@@ -463,3 +463,28 @@ def test_real_clip_poses(source, dtype):
     want = ref_combine_part(layout, a, b2, fc, qc, alpha)
     assert F.combine_part(layout, a, b2, fc, qc, alpha)
     assert_pose_close(a, want, dtype)
+
+
+@pytest.mark.parametrize("dtype", DTYPES)
+def test_nan_rows_stay_in_their_rows(dtype):
+    """NaN rows (an absent input that the caller overwrites) raise nothing and leave the
+    other rows exact: no division by zero or domain error inside the kernels."""
+    layout = mixed_layout()
+    rng = np.random.default_rng(41)
+    a, b = random_pose(layout, 8, rng, dtype, "component-major"), random_pose(layout, 8, rng, dtype, "plain")
+    t = rng.uniform(0, 1, 8).astype(dtype)
+    f = rng.uniform(-2, 2, 8).astype(dtype)
+    want_lerp = ref_lerp(layout, a, b, t)
+    want_add = R._additive(layout, a, b, f, R.new_like(a))
+    for pose in (a, b):
+        pose.floats[[2, 5]] = np.nan
+        pose.quats[[2, 5]] = np.nan
+    b.floats[3] = np.inf
+    b.quats[3] = 0.0
+    ok = np.array([0, 1, 4, 6, 7])
+    out = buffer(layout, 8, dtype, "component-major")
+    assert F.lerp_pose(layout, a, b, t, out)
+    assert_pose_close(out, want_lerp, dtype, rows=ok)
+    assert np.isnan(out.quats[[2, 5]]).all()
+    assert F.additive(layout, a, b, f, out)
+    assert_pose_close(out, want_add, dtype, rows=ok)
