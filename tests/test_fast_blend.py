@@ -315,9 +315,14 @@ def weighted_case(layout, kk: int, dtype, memory: str, seed: int):
     return poses, clean, e, used, heavy
 
 
-@pytest.mark.parametrize("dtype", DTYPES)
-@pytest.mark.parametrize("memory", LAYOUTS)
-@pytest.mark.parametrize("kk", range(1, 10))
+# Every K is its own compiled specialisation (a tuple of K arrays): all of 1..9 in one
+# dtype and memory order, a few in the others, to keep the cold-cache compile short.
+WEIGHTED_CASES = ([(np.float64, "component-major", k) for k in range(1, 10)]
+                  + [(d, m, k) for d in DTYPES for m in LAYOUTS for k in (2, 3)
+                     if (d, m) != (np.float64, "component-major")])
+
+
+@pytest.mark.parametrize("dtype, memory, kk", WEIGHTED_CASES)
 def test_weighted_matches_reference(dtype, memory, kk):
     layout = mixed_layout()
     poses, clean, e, used, heavy = weighted_case(layout, kk, dtype, memory, seed=kk)
