@@ -342,9 +342,11 @@ def check_clip(clip, rng: np.random.Generator) -> tuple[int, int]:
         t = np.concatenate([probe_times(np.array([clip.start, clip.end]), rng, 100)]
                            + [np.asarray(g.segments.times) for pack in (plan.sampled, plan.quat_pack)
                               if pack is not None for g in pack.groups])
-        n_f = 0 if plan.sampled is None else check_pack(plan.sampled, t, "strided")
-        n_q = 0 if plan.quat_pack is None else check_pack(plan.quat_pack, t, "component-major")
-        counts = (n_f, n_q)
+        for layout in ("contiguous", "component-major"):
+            n_f = 0 if plan.sampled is None else check_pack(plan.sampled, t, "strided" if layout != "contiguous"
+                                                            else layout)
+            n_q = 0 if plan.quat_pack is None else check_pack(plan.quat_pack, t, layout)
+            counts = (n_f, n_q)
     return counts
 
 
