@@ -1,9 +1,9 @@
 """Compiled arithmetic cores of the blend nodes (`graphrt.runtime.blend` is the reference).
 
 Each public function does the float and quaternion arithmetic of one node in a single
-compiled loop over rows (instances) × columns / slots, reading every element of its
-inputs once and writing the result straight into `out` (which may be an input: each
-element, and each quaternion's four components, is read before it is written):
+compiled loop over rows (instances) × columns / slots, row by row, writing the result
+straight into `out` — no temporaries of the batch's size. `out` may be an input: every
+element of a row, and every quaternion's four components, is read before it is written.
 
 - `lerp_pose` — `blend._float_lerp` (lerp by kind: angles the short way, scale
   geometrically) and `kernels.qslerp`: the core of dissolve / bilinear / trilinear;
@@ -20,9 +20,16 @@ stay with the caller.
 
 Arithmetic runs in the pose dtype with the reference's special cases and, where it
 decides a branch (angle wrap ``d − period·rint(d·inv_period)``, ``sin θ = 0``, ``|v| <
-1e-12``), its order of operations; sines and cosines come from polynomials
-(`graphrt.fast._math`), so results agree with numpy to rounding (1e-12 in float64,
-2e-6 in float32).
+1e-12``), its order of operations; arccos, atan2, sines and cosines come from
+polynomials (`graphrt.fast._math`), so results agree with numpy to rounding (1e-12 in
+float64, 2e-6 in float32). Slerp factors (`lerp_pose` t, `combine_part` alpha) must lie
+in [0, 1], as the nodes clamp them: the slerp polynomial covers tθ in [0, π/2] only.
+Scale-kind columns call libm (pow, log, exp) per value unless the values are constant
+or 1, so layouts with many animated scales gain little.
+
+A call costs about 4 µs of dispatch (10 µs for `weighted_pose`, which builds the
+tuples of its inputs); each distinct combination of dtype, memory orders and (for
+`weighted_pose`) K is compiled once and cached on disk.
 """
 from __future__ import annotations
 
@@ -34,7 +41,7 @@ import numpy as np
 
 from ..pose import Pose
 from ..runtime.layout import KIND_ANGLE, KIND_SCALE, PoseLayout
-from ._math import JIT, geo_lerp, like, qmul, qpow, sign, slerp_weights, wrap
+from ._math import JIT, geo_lerp, qmul, qpow, sign, slerp_weights, wrap
 
 __all__ = ["lerp_pose", "additive", "weighted_pose", "combine_part"]
 
