@@ -6,11 +6,14 @@ reference instead of silently promoting to float64). Quaternions are passed as f
 scalars ``(w, x, y, z)`` and returned as a tuple, so kernels keep them in registers.
 
 The formulas follow `graphrt.runtime.kernels` step for step (same special cases, same
-order of operations where it matters); sines and cosines of angles in [−π/2, π/2] come
-from Taylor polynomials instead of the reference's ``tan`` half-angle formula and the
-arccos of slerp from `acos01` (a polynomial), so slerp loops contain no libm call and
-LLVM vectorises them (numpy's own arccos/tan are SIMD; scalar libm calls were 2.5×
-slower than numpy). They agree with numpy to ~1e-15.
+order of operations where it matters), but the transcendentals are polynomials instead
+of libm: sines and cosines from Taylor polynomials on [−π/2, π/2] (`sincos` reduces any
+angle to [−π/4, π/4] first) instead of the reference's ``tan`` half-angle formula, and
+arccos / atan2 from one arcsin polynomial. Helpers are inlined (``inline="always"``)
+and branch-free (conditional expressions become selects), so the loops calling them
+have no libm call and LLVM vectorises them — numpy's own arccos/tan are SIMD, and the
+first version with scalar libm calls was 2.5× slower than numpy. They agree with numpy
+to ~3e-16 (float64).
 
 Caveat of numba's on-disk cache: a kernel's cache is keyed on its own source file only,
 so after editing this module delete ``graphrt/fast/__pycache__/*.nb[ci]`` (or touch the
