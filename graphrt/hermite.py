@@ -338,9 +338,16 @@ class HermitePack:
             groups=groups, direct=direct,
         )
 
-    def sample(self, times: np.ndarray) -> np.ndarray:
-        """Every channel at every time: `times` (T,) seconds → (T, n) float64."""
+    def sample(self, times: np.ndarray, kernels=None) -> np.ndarray:
+        """Every channel at every time: `times` (T,) seconds → (T, n) float64.
+        `kernels` (graphrt.runtime.backend.Kernels) samples the pack in compiled code
+        when it has a `sample_hermite` entry that takes the case."""
         t = np.asarray(times, dtype=np.float64).reshape(-1, 1)
+        fast = getattr(kernels, "sample_hermite", None)
+        if fast is not None:
+            done = fast(self, t.reshape(-1))
+            if done is not None:
+                return done
         if self.direct:
             return self.groups[0].sample(t)
         out = np.empty((t.shape[0], len(self.names)))

@@ -40,6 +40,9 @@ class Kernels:
     additive: Callable[..., bool]
     weighted_pose: Callable[..., bool]
     combine_part: Callable[..., bool]
+    #: `graphrt.fast.hermite.sample_hermite(pack, t, out=None) -> array | None` (None:
+    #: left to numpy) for `HermitePack.sample`.
+    sample_hermite: Callable | None = None
 
 
 def default_backend() -> str:
@@ -75,8 +78,9 @@ def kernels_for(name: str | None) -> Kernels | None:
     held = _LOADED.get(concrete)
     if held is None:
         from ..fast import blend as fb
+        from ..fast import hermite as fh
         from ..fast import sampling as fs
         held = Kernels(concrete, fs.sample_quat_group, fs.sample_float_group, fb.lerp_pose, fb.additive,
-                       fb.weighted_pose, fb.combine_part)
+                       fb.weighted_pose, fb.combine_part, sample_hermite=fh.sample_hermite)
         _LOADED[concrete] = held
     return held
