@@ -493,3 +493,22 @@ def test_nan_rows_stay_in_their_rows(dtype):
     assert np.isnan(out.quats[[2, 5]]).all()
     assert F.additive(layout, a, b, f, out)
     assert_pose_close(out, want_add, dtype, rows=ok)
+
+
+@settings(max_examples=20, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), batch=st.integers(0, 9), dtype=st.sampled_from(DTYPES),
+       memory=st.sampled_from(LAYOUTS), with_factor=st.booleans())
+def test_additive_and_combine_random_batches(seed, batch, dtype, memory, with_factor):
+    layout = mixed_layout()
+    rng = np.random.default_rng(seed)
+    a, b = random_pose(layout, batch, rng, dtype, memory), random_pose(layout, batch, rng, dtype, memory)
+    f = rng.choice([0.0, 1.0, -1.0, 2.0, rng.uniform(-4, 4)], size=batch).astype(dtype) if with_factor else None
+    out = buffer(layout, batch, dtype, memory)
+    assert F.additive(layout, a, b, f, out)
+    assert_pose_close(out, R._additive(layout, a, b, f, R.new_like(a)), dtype)
+    fc = np.flatnonzero(rng.uniform(size=layout.num_floats) < 0.5)
+    qc = np.flatnonzero(rng.uniform(size=layout.num_quats) < 0.5)
+    alpha = rng.choice([0.0, 1.0, rng.uniform()], size=batch).astype(dtype)
+    want = ref_combine_part(layout, a, b, fc, qc, alpha)
+    assert F.combine_part(layout, a, b, fc, qc, alpha)
+    assert_pose_close(a, want, dtype)
