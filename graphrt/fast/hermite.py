@@ -45,6 +45,7 @@ _jit = numba.njit(**JIT)
 _TABLES_ATTR = "_fast_hermite_tables"
 _SLOPED, _OFFSET = 1, 2          # channel flags
 _NO_INDEX = np.zeros(0, dtype=np.intp)
+_F64, _F32 = np.dtype(np.float64), np.dtype(np.float32)
 
 
 # ---------------------------------------------------------------------------------------
@@ -243,11 +244,11 @@ def _build_tables(pack: HermitePack) -> _Tables:
                    len(pack.names))
 
 
-def _index(index, count: int | None) -> np.ndarray | None:
-    """`index` as the kernel takes it (intp, 1-D of `count` entries) or None when not."""
-    if not (isinstance(index, np.ndarray) and index.dtype == np.intp and index.ndim == 1):
-        return None
-    return index if count is None or index.shape[0] == count else None
+def _index(index, count: int) -> np.ndarray | None:
+    """`index` as the kernel takes it (intp, 1-D of `count` entries), or None."""
+    if isinstance(index, np.ndarray) and index.dtype == np.intp and index.shape == (count,):
+        return index
+    return None
 
 
 def sample_hermite(pack: HermitePack, t: np.ndarray, out: np.ndarray | None = None, *,
@@ -262,23 +263,23 @@ def sample_hermite(pack: HermitePack, t: np.ndarray, out: np.ndarray | None = No
     shapes or indices that do not fit).
     """
     tables = _tables(pack)
-    t = np.asarray(t, dtype=np.float64).reshape(-1)
+    if not (isinstance(t, np.ndarray) and t.dtype is _F64 and t.ndim == 1):
+        t = np.asarray(t, dtype=np.float64).reshape(-1)
     if out is None:
         if rows is not None or columns is not None:
             return None
         out = np.empty((t.shape[0], tables.width))
-    elif not (isinstance(out, np.ndarray) and out.ndim == 2 and out.dtype in (np.float64, np.float32)
-              and out.flags.writeable):
-        return None
-    elif columns is None and out.shape[1] != tables.width:
-        return None
-    elif rows is None and out.shape[0] != t.shape[0]:
+    elif not (isinstance(out, np.ndarray) and out.ndim == 2 and (out.dtype is _F64 or out.dtype is _F32)
+              and out.flags.writeable
+              and (columns is not None or out.shape[1] == tables.width)
+              and (rows is not None or out.shape[0] == t.shape[0])):
         return None
     row_index = _NO_INDEX if rows is None else _index(rows, t.shape[0])
     col_index = _NO_INDEX if columns is None else _index(columns, tables.width)
     if row_index is None or col_index is None:
         return None
-    done = _sample_pack(t, row_index, rows is not None, col_index, columns is not None,
-                        tables.ks_int, tables.ks_real, tables.keys, tables.ch_int, tables.ch_real,
-                        tables.coef, tables.flat_cols, tables.flat_vals, out)
-    return out if done else None
+    if _sample_pack(t, row_index, rows is not None, col_index, columns is not None, tables.ks_int,
+                    tables.ks_real, tables.keys, tables.ch_int, tables.ch_real, tables.coef, tables.flat_cols,
+                    tables.flat_vals, out):
+        return out
+    return None
