@@ -311,14 +311,14 @@ class _SamplingPlan:
     def sample_floats(self, t: np.ndarray, out: np.ndarray | None = None, kernels=None) -> np.ndarray:
         if self.hermite_is_all:
             if out is None:
-                return self.hermite.sample(t)
-            out[...] = self.hermite.sample(t)
+                return self.hermite.sample(t, kernels=kernels)
+            out[...] = self.hermite.sample(t, kernels=kernels)
             return out
         if out is None:
             out = np.empty((t.shape[0], self.num_floats), dtype=self.dtype)
         out[:] = self.rest_floats
         if self.hermite is not None:
-            out[:, self.hermite_cols] = self.hermite.sample(t)
+            out[:, self.hermite_cols] = self.hermite.sample(t, kernels=kernels)
         if self.sampled is not None:
             out[:, self.sampled_cols] = self.sampled.sample(t, kernels=kernels)
         return out
