@@ -3,6 +3,7 @@ sync, mover, rootmotion) at B = 1, 1,000 and 10,000 instances.
 
     .venv/bin/python benchmarks/node_math.py                  # float64 and float32 table
     .venv/bin/python benchmarks/node_math.py --counts 1 1000 --dtype float64 --json
+    .venv/bin/python benchmarks/node_math.py --backend numba       # the compiled kernels
 
 The pose is the reference crowd's shape: a 64-joint rig with one quaternion slot per
 joint and a root translation, plus the seven mover extras (10 floats, 64 quaternions).
@@ -68,7 +69,9 @@ def timed(fn: Callable[[], object], budget: float = 0.25) -> float:
     return statistics.median(samples)
 
 
-def cases(layout: PoseLayout, batch: int, dtype) -> dict[str, Callable[[], object]]:
+def cases(layout: PoseLayout, batch: int, dtype, kernels=None) -> dict[str, Callable[[], object]]:
+    """The timed calls; `kernels` (graphrt.runtime.backend) goes to the nodes that take it."""
+    k = kernels
     rng = np.random.default_rng(0)
     a, b, c, d = (random_pose(layout, batch, rng, dtype) for _ in range(4))
     out = layout.new_pose(batch, dtype)
@@ -101,15 +104,15 @@ def cases(layout: PoseLayout, batch: int, dtype) -> dict[str, Callable[[], objec
     rm = RootMotion.build(walk)
     new_state = P.advance(state, rates, 1 / 60, 1.0, "loop").state
     return {
-        "dissolve": lambda: B.dissolve(layout, a, None, b, None, t, out=out),
-        "dissolve (weights)": lambda: B.dissolve(layout, a, ones, b, mixed, t, out=out),
-        "add": lambda: B.add(layout, a, ones, b, ones, out=out),
+        "dissolve": lambda: B.dissolve(layout, a, None, b, None, t, out=out, kernels=k),
+        "dissolve (weights)": lambda: B.dissolve(layout, a, ones, b, mixed, t, out=out, kernels=k),
+        "add": lambda: B.add(layout, a, ones, b, ones, out=out, kernels=k),
         "subtract": lambda: B.subtract(layout, a, ones, b, ones, out=out),
-        "add_scale": lambda: B.add_scale(layout, a, ones, b, ones, t, out=out),
+        "add_scale": lambda: B.add_scale(layout, a, ones, b, ones, t, out=out, kernels=k),
         "scale": lambda: B.scale(layout, a, ones, t, out=out),
-        "bilinear": lambda: B.bilinear(layout, [a, b, c, d], None, t, 1 - t, out=out),
-        "weighted K=3": lambda: B.weighted(layout, [a, b, c], None, coeffs, out=out),
-        "combine (32 of 64)": lambda: B.combine(layout, a, ones, [B.CombinePart(b, ones, mask, 1.0)], out=out),
+        "bilinear": lambda: B.bilinear(layout, [a, b, c, d], None, t, 1 - t, out=out, kernels=k),
+        "weighted K=3": lambda: B.weighted(layout, [a, b, c], None, coeffs, out=out, kernels=k),
+        "combine (32 of 64)": lambda: B.combine(layout, a, ones, [B.CombinePart(b, ones, mask, 1.0)], out=out, kernels=k),
         "mirror": lambda: B.mirror(layout, a, ones, out=out),
         "clamp": lambda: B.clamp(layout, a, ones, out=out),
         "blendspace 1D weights": lambda: bs1.weights(q1),
@@ -128,20 +131,24 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--counts", type=int, nargs="+", default=[1, 1000, 10000])
     parser.add_argument("--dtype", choices=["float64", "float32", "both"], default="both")
     parser.add_argument("--json", action="store_true")
+    parser.add_argument("--backend", choices=["numpy", "numba"], default="numpy",
+                        help="kernels of the blend nodes that have compiled ones (docs/performance.md)")
     parser.add_argument("--default-allocator", action="store_true",
                         help="do not call graphrt.runtime.kernels.tune_allocator()")
     args = parser.parse_args(argv)
     if not args.default_allocator:
         from graphrt.runtime.kernels import tune_allocator
         tune_allocator()
+    from graphrt.runtime.backend import kernels_for
+    kernels = kernels_for(args.backend)
     layout = PoseLayout.from_rig(crowd_rig())
     dtypes = ["float64", "float32"] if args.dtype == "both" else [args.dtype]
     rows = []
     for dtype in dtypes:
         for count in args.counts:
-            for name, fn in cases(layout, count, np.dtype(dtype)).items():
+            for name, fn in cases(layout, count, np.dtype(dtype), kernels).items():
                 sec = timed(fn)
-                rows.append({"function": name, "dtype": dtype, "count": count,
+                rows.append({"function": name, "dtype": dtype, "count": count, "backend": args.backend,
                              "us_per_call": sec * 1e6, "us_per_instance": sec * 1e6 / count})
     if args.json:
         print(json.dumps({"rows": rows}))

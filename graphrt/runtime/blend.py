@@ -4,7 +4,10 @@ bilinear, trilinear, weighted (blendspace), combine, mirror, clamp.
 Every function takes a `PoseLayout`, its input poses (`Pose`, batch axis B) each with a
 **weight** array (B,), its control values ((B,) arrays or scalars), and an optional
 ``out`` pose to write into (which may be one of the inputs); it returns
-``(pose, weight)``. Nothing is kept between calls.
+``(pose, weight)``. Nothing is kept between calls. The nodes with compiled cores
+(dissolve, add, add_scale, bilinear, trilinear, multilinear, weighted, combine) also take
+``kernels=`` (`graphrt.runtime.backend.Kernels`): the arithmetic then runs in numba where
+the kernel takes the case; the weight rules stay here, so results are the same.
 
 Channel rules (per float kind of the layout; quaternions are unit, (w, x, y, z)):
 
@@ -441,17 +444,17 @@ def multilinear(layout: PoseLayout, poses: Sequence[Pose], weights: Sequence, fa
 
 
 def bilinear(layout: PoseLayout, poses: Sequence[Pose], weights: Sequence, s, t, *,
-             out: Pose | None = None) -> tuple[Pose, np.ndarray]:
+             out: Pose | None = None, kernels=None) -> tuple[Pose, np.ndarray]:
     """Four corner poses ``[p00, p10, p01, p11]`` at (s, t) = (0,0) (1,0) (0,1) (1,1):
     ``dissolve(dissolve(p00, p10, s), dissolve(p01, p11, s), t)``, s and t in [0, 1]."""
-    return multilinear(layout, poses, weights, (s, t), out=out)
+    return multilinear(layout, poses, weights, (s, t), out=out, kernels=kernels)
 
 
 def trilinear(layout: PoseLayout, poses: Sequence[Pose], weights: Sequence, s, t, u, *,
-              out: Pose | None = None) -> tuple[Pose, np.ndarray]:
+              out: Pose | None = None, kernels=None) -> tuple[Pose, np.ndarray]:
     """Eight corner poses in binary order 000, 100, 010, 110, 001, 101, 011, 111 of
     (s, t, u): nested dissolves along s, then t, then u."""
-    return multilinear(layout, poses, weights, (s, t, u), out=out)
+    return multilinear(layout, poses, weights, (s, t, u), out=out, kernels=kernels)
 
 
 def weighted(layout: PoseLayout, poses: Sequence[Pose], weights, coeffs, *,
