@@ -187,3 +187,19 @@ def test_frames_keep_their_values_after_later_updates(crowd_graph, name):
             np.testing.assert_array_equal(f.pose.floats, floats, err_msg=str(path))
             np.testing.assert_array_equal(f.pose.quats, quats, err_msg=str(path))
             np.testing.assert_array_equal(f.mover, mover, err_msg=str(path))
+
+
+def test_kernel_cache_is_dropped_when_a_fast_source_changes(tmp_path):
+    """numba keys a cached kernel on its own file; the package digest catches helpers."""
+    from graphrt.fast import _STAMP, refresh_kernel_cache
+    (tmp_path / "blend.lerp-1.py311.nbi").write_bytes(b"index")
+    (tmp_path / "blend.lerp-1.py311.1.nbc").write_bytes(b"code")
+    (tmp_path / "other.pyc").write_bytes(b"kept")
+    assert refresh_kernel_cache(tmp_path) is True            # no stamp yet: stale
+    assert sorted(p.name for p in tmp_path.iterdir()) == [_STAMP, "other.pyc"]
+    (tmp_path / "blend.lerp-1.py311.nbi").write_bytes(b"index")
+    assert refresh_kernel_cache(tmp_path) is False           # same sources: kept
+    assert (tmp_path / "blend.lerp-1.py311.nbi").exists()
+    (tmp_path / _STAMP).write_text("0" * 64 + "\n")           # as after an upgrade or an edit
+    assert refresh_kernel_cache(tmp_path) is True
+    assert not (tmp_path / "blend.lerp-1.py311.nbi").exists()

@@ -15,9 +15,10 @@ have no libm call and LLVM vectorises them — numpy's own arccos/tan are SIMD, 
 first version with scalar libm calls was 2.5× slower than numpy. They agree with numpy
 to ~3e-16 (float64).
 
-Caveat of numba's on-disk cache: a kernel's cache is keyed on its own source file only,
-so after editing this module delete ``graphrt/fast/__pycache__/*.nb[ci]`` (or touch the
-kernel modules) or the kernels keep the old helpers.
+numba's on-disk cache keys a kernel on its own source file only, so a change here would
+leave kernels with stale inlined helpers: importing this module first calls
+`graphrt.fast.refresh_kernel_cache`, which drops the cached kernels whenever any
+`graphrt/fast/*.py` changed.
 """
 from __future__ import annotations
 
@@ -27,6 +28,10 @@ import numba
 import numpy as np
 from numba import types
 from numba.extending import overload
+
+from . import refresh_kernel_cache
+
+refresh_kernel_cache()
 
 __all__ = ["JIT", "like", "wrap", "sincos", "sincos_half_pi", "slerp_weights", "qmul", "qpow", "sign",
            "geo_lerp", "acos01", "asin_half", "atan2_pos"]

@@ -38,6 +38,9 @@ import numpy as np
 from numba.extending import overload
 
 from ..clip import Interpolation
+from . import refresh_kernel_cache
+
+refresh_kernel_cache()      # before any kernel loads from numba's cache (see graphrt.fast)
 
 __all__ = ["sample_float_group", "sample_quat_group"]
 
