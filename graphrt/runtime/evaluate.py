@@ -25,10 +25,12 @@ for some of its rows, each body once on the union of those rows, then cross-diss
 fading rows from the source (or the frozen snapshot) to the current state.
 
 Speed (docs/performance.md): the root scope runs in chunks of `ROOT_CHUNK` instances
-(cache-resident, identical results), and pruned ops and players write into buffers
-kept in the runtime state from frame to frame (`_buffer`) instead of fresh arrays,
-whose page faults cost more than the copies; the root output is copied before it
-leaves, so a Frame owns its arrays.
+(cache-resident, identical results). Every op writes into a buffer kept in the runtime
+state from frame to frame (`_buffer`: one per op, player and machine) instead of fresh
+arrays, whose page faults cost more than the copies. The root's result is the one new
+pose per update (a Frame owns its arrays): it is allocated first and handed down as
+`dest`, so the output op — through a `combine`'s base and a machine whose rows are all
+in one state, down to a state body's output op — writes straight into it.
 """
 from __future__ import annotations
 
@@ -50,30 +52,47 @@ chunk stays small against the arithmetic (docs/performance.md)."""
 
 
 def evaluate_scope(st: RuntimeState, scope_id: int, rows: np.ndarray) -> tuple[Pose, np.ndarray]:
-    """The output pose (len(rows) rows) and weight of scope `scope_id` for `rows`."""
+    """The output pose (len(rows) rows) and weight of scope `scope_id` for `rows`.
+
+    The root scope's result is a new pose the caller owns: it is allocated here and the
+    ops that produce it write straight into it (`_evaluate_scope`'s `dest`), a chunk at
+    a time; other scopes may return the runtime's reused buffers."""
     n = rows.shape[0]
     if scope_id != 0:
         return _evaluate_scope(st, scope_id, rows)[:2]
+    layout = st.graph.layout
+    out = Pose(np.empty((n, layout.num_floats), st.dtype), np.empty((n, layout.num_quats, 4), st.dtype))
     if n <= ROOT_CHUNK:
-        pose, w, fresh = _evaluate_scope(st, scope_id, rows)
-        if not fresh:
-            pose = Pose(pose.floats.copy(), pose.quats.copy())   # a reused buffer
-        return pose, w
-    out: Pose | None = None
+        pose, w, _ = _evaluate_scope(st, scope_id, rows, out)
+        _place(out, pose)
+        return out, w
     weight = np.empty(n)
     for a in range(0, n, ROOT_CHUNK):
         b = min(a + ROOT_CHUNK, n)
-        pose, w, _ = _evaluate_scope(st, scope_id, rows[a:b])
-        if out is None:
-            out = Pose(np.empty((n,) + pose.floats.shape[1:], pose.floats.dtype),
-                       np.empty((n,) + pose.quats.shape[1:], pose.quats.dtype))
-        out.floats[a:b], out.quats[a:b], weight[a:b] = pose.floats, pose.quats, w
+        dest = Pose(out.floats[a:b], out.quats[a:b])
+        pose, w, _ = _evaluate_scope(st, scope_id, rows[a:b], dest)
+        _place(dest, pose)
+        weight[a:b] = w
     return out, weight
 
 
-def _evaluate_scope(st: RuntimeState, scope_id: int, rows: np.ndarray) -> tuple[Pose, np.ndarray, bool]:
-    """The scope's output pose and weight, and whether that pose is *fresh*: arrays made
-    in this call that nothing else holds (not a buffer reused from frame to frame)."""
+def _place(dest: Pose, pose: Pose) -> None:
+    """Copy `pose` into `dest` unless it is already there."""
+    if pose.floats is not dest.floats or pose.quats is not dest.quats:
+        dest.floats[...], dest.quats[...] = pose.floats, pose.quats
+
+
+def _evaluate_scope(st: RuntimeState, scope_id: int, rows: np.ndarray, dest: Pose | None = None,
+                    ) -> tuple[Pose, np.ndarray, bool]:
+    """The scope's output pose and weight, and whether that pose is *owned*: arrays that
+    only this result uses — new ones, or an op's own buffer kept in the runtime state, or
+    `dest` — so that its one reader may overwrite them (a player's pose is not: its
+    buffer is the player's).
+
+    `dest` (a pose of len(rows) rows, often a view into the caller's result) is where the
+    caller wants the output: the output op writes there when it can (and a `combine`
+    output lets its base write there first, then assembles in place). Callers check
+    whether the result *is* `dest` and copy it in when not."""
     g = st.graph
     scope = g.scopes[scope_id]
     ops = scope.ops
@@ -115,8 +134,8 @@ def _evaluate_scope(st: RuntimeState, scope_id: int, rows: np.ndarray) -> tuple[
 
     poses: list[Pose | None] = [None] * len(ops)
     weights: list[np.ndarray | None] = [None] * len(ops)
-    fresh = [False] * len(ops)
-    reads = _readers(st, scope_id)
+    owned = [False] * len(ops)
+    reads, chain = _scope_plan(st, scope_id)
     for i, op in enumerate(ops):
         sel = need[i]
         if sel is None or sel is False:
@@ -130,37 +149,54 @@ def _evaluate_scope(st: RuntimeState, scope_id: int, rows: np.ndarray) -> tuple[
                 # Sampled straight into the op's full-batch buffer: no gather, no scatter.
                 poses[i], weights[i] = sample_player_rows(st, op.player, rows, sub, (scope_id, i))
                 continue
+        into = dest if dest is not None and sub is None and chain[i] else None
         if isinstance(op, MachineOp):
-            pose, w, fresh[i] = _evaluate_machine(st, op.machine, rows if sub is None else rows[sub])
+            pose, w, owned[i] = _evaluate_machine(st, op.machine, rows if sub is None else rows[sub], into)
+        elif isinstance(op, PlayerOp):
+            pose, w = sample_player(st, op.player, rows, into)
+            owned[i] = into is not None and pose.floats is into.floats
         else:
-            # A blend op may write into an input that is fresh and read by it alone.
-            into = None
-            if sub is None and op.inputs and fresh[op.inputs[0]] and reads[op.inputs[0]] == 1:
+            if sub is None and into is None and not isinstance(op, PoseOp):
+                into = _op_buffer(st, (scope_id, i), n)   # the op's own buffer, kept across frames
+            # A combine assembles in its base's pose when that is owned and read by it alone.
+            if sub is None and op.kind == "combine" and op.has_base and owned[op.inputs[0]] \
+                    and reads[op.inputs[0]] == 1:
                 into = poses[op.inputs[0]]
             pose, w = _evaluate_op(st, op, rows, sub, env, poses, weights, facts[i], coefs[i], into)
-            fresh[i] = not isinstance(op, PlayerOp)     # blend results and pose ops are new arrays
+            owned[i] = True                # its buffer, `dest`, its base's, or new arrays
         if sub is not None:
             pose, w = _scatter(st, (scope_id, i), pose, w, sub, n)
-            fresh[i] = False
+            owned[i] = True
         poses[i], weights[i] = pose, w
     out = scope.output
     if poses[out] is None:   # only when n == 0
         return g.layout.rest_pose(n, st.dtype), np.zeros(n), True
-    return poses[out], weights[out], fresh[out]
+    return poses[out], weights[out], owned[out]
 
 
-def _readers(st: RuntimeState, scope_id: int) -> list[int]:
-    """How many ops of the scope read each op's pose (the output counts as one more)."""
-    cache = st.__dict__.setdefault("_readers", {})
+def _scope_plan(st: RuntimeState, scope_id: int) -> tuple[list[int], list[bool]]:
+    """Per op of the scope (cached): how many ops read its pose (the output counts as
+    one more), and whether it writes into the caller's `dest` — the output op, and the
+    base of a `combine` in that chain when nothing else reads it (the combine then
+    assembles in place)."""
+    cache = st.__dict__.setdefault("_scope_plans", {})
     held = cache.get(scope_id)
     if held is None:
         scope = st.graph.scopes[scope_id]
-        held = [0] * len(scope.ops)
+        reads = [0] * len(scope.ops)
         for op in scope.ops:
             for j in op.inputs:
-                held[j] += 1
-        held[scope.output] += 1
-        cache[scope_id] = held
+                reads[j] += 1
+        reads[scope.output] += 1
+        chain = [False] * len(scope.ops)
+        i = scope.output
+        while True:
+            chain[i] = True
+            op = scope.ops[i]
+            if not (op.kind == "combine" and op.has_base and reads[op.inputs[0]] == 1):
+                break
+            i = op.inputs[0]
+        held = cache[scope_id] = (reads, chain)
     return held
 
 
@@ -226,6 +262,12 @@ def _buffer(st: RuntimeState, key: tuple, n: int, fshape: tuple, qshape: tuple, 
     return Pose(held[0][:n], held[1][:n])
 
 
+def _op_buffer(st: RuntimeState, key, n: int) -> Pose:
+    """`_buffer` for a whole pose of the graph's layout and dtype."""
+    layout = st.graph.layout
+    return _buffer(st, key, n, (layout.num_floats,), (layout.num_quats, 4), st.dtype)
+
+
 def _scatter(st: RuntimeState, key: tuple[int, int], pose: Pose, w: np.ndarray, sub: np.ndarray, n: int):
     """A full-batch pose with `pose` in rows `sub`, weight 0 elsewhere.
 
@@ -249,15 +291,13 @@ def _scatter(st: RuntimeState, key: tuple[int, int], pose: Pose, w: np.ndarray, 
 
 def _evaluate_op(st: RuntimeState, op, rows: np.ndarray, sub, env: Env, poses, weights, facts, coefs,
                  into: Pose | None = None):
-    """One op on rows `rows[sub]` (all of `rows` when sub is None). `into` is a fresh
-    input pose only this op reads: `combine` assembles its result there instead of in a
-    copy of it."""
+    """One blend or pose op on rows `rows[sub]` (all of `rows` when sub is None). `into`
+    (None: new arrays) receives the result: the op's buffer, the caller's `dest`, or a
+    `combine`'s base (assembled in place)."""
     g = st.graph
     layout = g.layout
     r = rows if sub is None else rows[sub]
     m = r.shape[0]
-    if isinstance(op, PlayerOp):
-        return sample_player(st, op.player, r)
     if isinstance(op, PoseOp):
         return _pose_op(st, op, r, env if sub is None else Env(st, r, env.machine))
     # An input whose coefficient is 0 on a row is passed as absent there (weight 0), in
@@ -278,41 +318,44 @@ def _evaluate_op(st: RuntimeState, op, rows: np.ndarray, sub, env: Env, poses, w
     f = [_sl(x, sub) for x in facts]
     k = op.kind
     kern = st.kernels
+    out = into
     if k == "dissolve":
         (a, wa), (b, wb) = ins
-        return blend.dissolve(layout, a, wa, b, wb, f[0], kernels=kern)
+        return blend.dissolve(layout, a, wa, b, wb, f[0], out=out, kernels=kern)
     if k == "add":
         (a, wa), (b, wb) = ins
-        return blend.add(layout, a, wa, b, wb, kernels=kern)
+        return blend.add(layout, a, wa, b, wb, out=out, kernels=kern)
     if k == "subtract":
         (a, wa), (b, wb) = ins
-        return blend.subtract(layout, a, wa, b, wb)
+        return blend.subtract(layout, a, wa, b, wb, out=out)
     if k == "scale":
         (a, wa), = ins
-        return blend.scale(layout, a, wa, f[0])
+        return blend.scale(layout, a, wa, f[0], out=out)
     if k == "add_scale":
         (a, wa), (b, wb) = ins
-        return blend.add_scale(layout, a, wa, b, wb, f[0], kernels=kern)
+        return blend.add_scale(layout, a, wa, b, wb, f[0], out=out, kernels=kern)
     if k in ("bilinear", "trilinear"):
-        return blend.multilinear(layout, [p for p, _ in ins], [w for _, w in ins], f, kernels=kern)
+        return blend.multilinear(layout, [p for p, _ in ins], [w for _, w in ins], f, out=out, kernels=kern)
     if k == "blendspace":
-        return blend.weighted(layout, [p for p, _ in ins], [w for _, w in ins], f[0], kernels=kern)
+        return blend.weighted(layout, [p for p, _ in ins], [w for _, w in ins], f[0], out=out, kernels=kern)
     if k == "combine":
         base, wbase = (ins[0] if op.has_base else (None, None))
         parts_in = ins[1:] if op.has_base else ins
         parts = [blend.CombinePart(p, w, op.masks[i], f[i]) for i, (p, w) in enumerate(parts_in)]
-        return blend.combine(layout, base, wbase, parts, kernels=kern, out=into if into is base else None)
+        return blend.combine(layout, base, wbase, parts, kernels=kern, out=out)
     if k == "mirror":
         (a, wa), = ins
-        return blend.mirror(layout, a, wa)
+        return blend.mirror(layout, a, wa, out=out)
     if k == "clamp":
         (a, wa), = ins
-        return blend.clamp(layout, a, wa)
+        return blend.clamp(layout, a, wa, out=out)
     raise AssertionError(f"unknown op kind {k}")
 
 
-def sample_player(st: RuntimeState, pid: int, rows: np.ndarray) -> tuple[Pose, np.ndarray]:
-    """The player's clip at its current time for `rows`; weight 0 once stopped."""
+def sample_player(st: RuntimeState, pid: int, rows: np.ndarray, out: Pose | None = None,
+                  ) -> tuple[Pose, np.ndarray]:
+    """The player's clip at its current time for `rows`, into `out` (default: the
+    player's buffer, kept across frames); weight 0 once stopped."""
     g = st.graph
     p = g.players[pid]
     clip = g.clips[p.clip]
@@ -321,8 +364,7 @@ def sample_player(st: RuntimeState, pid: int, rows: np.ndarray) -> tuple[Pose, n
         t = st.p_loops[pid, rows] * clip.duration + t
     # Into this player's buffer, kept across frames (a player is sampled once per
     # scope evaluation; the root output is copied before it leaves, `evaluate_scope`).
-    m = rows.shape[0]
-    buf = _buffer(st, ("player", pid), m, (g.layout.num_floats,), (g.layout.num_quats, 4), st.dtype)
+    buf = _op_buffer(st, ("player", pid), rows.shape[0]) if out is None else out
     pose = clip.clip.evaluate(clip.clip.start + t, dtype=st.dtype, out=buf, kernels=st.kernels)
     floats, quats = pose.floats, pose.quats
     delta = st.p_delta.get(pid)
@@ -391,7 +433,10 @@ def evaluate_machine(st: RuntimeState, mid: int, rows: np.ndarray) -> tuple[Pose
     return _evaluate_machine(st, mid, rows)[:2]
 
 
-def _evaluate_machine(st: RuntimeState, mid: int, rows: np.ndarray) -> tuple[Pose, np.ndarray, bool]:
+def _evaluate_machine(st: RuntimeState, mid: int, rows: np.ndarray, dest: Pose | None = None,
+                      ) -> tuple[Pose, np.ndarray, bool]:
+    """`evaluate_machine`, plus whether the pose is owned (`_evaluate_scope`); the result
+    goes to `dest` when given (a single state's body writes there itself)."""
     g = st.graph
     mach = g.machines[mid]
     layout = g.layout
@@ -404,18 +449,17 @@ def _evaluate_machine(st: RuntimeState, mid: int, rows: np.ndarray) -> tuple[Pos
     states = np.unique(cur) if not live_src.any() else np.union1d(cur, src[live_src])
     if states.shape[0] == 1 and not any_fade:
         # Every row in one state, no fade: the body's pose is the machine's.
-        out, w_out, fresh = _evaluate_scope(st, mach.states[int(states[0])].body, rows)
+        out, w_out, owned = _evaluate_scope(st, mach.states[int(states[0])].body, rows, dest)
     else:
-        fresh = True
-        out = Pose(np.empty((n, layout.num_floats), st.dtype), np.empty((n, layout.num_quats, 4), st.dtype))
+        owned = True
+        out = _op_buffer(st, ("machine", mid), n) if dest is None else dest
         w_out = np.zeros(n)
         if any_fade:
             # The fade sources, compact: row k of `src_pose` belongs to fading row f[k].
             f = np.flatnonzero(fading)
             slot = np.full(n, -1, dtype=np.intp)
             slot[f] = np.arange(f.shape[0])
-            src_pose = Pose(np.empty((f.shape[0], layout.num_floats), st.dtype),
-                            np.empty((f.shape[0], layout.num_quats, 4), st.dtype))
+            src_pose = _op_buffer(st, ("fade source", mid), f.shape[0])
             src_w = np.zeros(f.shape[0])
         for s in states:
             sel_c = cur == s
@@ -450,4 +494,4 @@ def _evaluate_machine(st: RuntimeState, mid: int, rows: np.ndarray) -> tuple[Pos
         st.last_f[mid][at] = out.floats
         st.last_q[mid][at] = out.quats
         st.out_valid[mid, at] = True
-    return out, w_out, fresh
+    return out, w_out, owned
