@@ -462,22 +462,21 @@ def _evaluate_machine(st: RuntimeState, mid: int, rows: np.ndarray, dest: Pose |
             src_pose = _op_buffer(st, ("fade source", mid), f.shape[0])
             src_w = np.zeros(f.shape[0])
         for s in states:
-            sel_c = cur == s
-            sel = sel_c | (src == s) if any_fade else sel_c
-            pose, w = evaluate_scope(st, mach.states[int(s)].body, rows[sel])
-            idx = np.flatnonzero(sel)
-            in_c = sel_c[idx]
-            if in_c.all():
-                out.floats[idx], out.quats[idx], w_out[idx] = pose.floats, pose.quats, w
+            # The body runs once per state, on the rows where the state is current and
+            # then those where it is the fade source: two runs of its result, one copy each.
+            at = np.flatnonzero(cur == s)
+            c = at.shape[0]
+            if any_fade:
+                as_src = np.flatnonzero(src == s)
+                if as_src.shape[0]:
+                    at = np.concatenate((at, as_src))
+            pose, w = evaluate_scope(st, mach.states[int(s)].body, rows[at])
+            if c == at.shape[0]:
+                out.floats[at], out.quats[at], w_out[at] = pose.floats, pose.quats, w
             else:
-                out.floats[idx[in_c]] = pose.floats[in_c]
-                out.quats[idx[in_c]] = pose.quats[in_c]
-                w_out[idx[in_c]] = w[in_c]
-                in_s = ~in_c
-                k = slot[idx[in_s]]
-                src_pose.floats[k] = pose.floats[in_s]
-                src_pose.quats[k] = pose.quats[in_s]
-                src_w[k] = w[in_s]
+                out.floats[at[:c]], out.quats[at[:c]], w_out[at[:c]] = pose.floats[:c], pose.quats[:c], w[:c]
+                k = slot[at[c:]]
+                src_pose.floats[k], src_pose.quats[k], src_w[k] = pose.floats[c:], pose.quats[c:], w[c:]
         if any_fade:
             snap = src[f] == SNAPSHOT
             if snap.any():
