@@ -56,11 +56,59 @@ def test_environment_sets_the_default(monkeypatch):
 
 
 def test_missing_numba_is_a_clear_error(monkeypatch, tmp_path):
-    monkeypatch.setattr(graphrt.fast, "available", lambda: False)
+    monkeypatch.setattr(graphrt.fast, "_import_problem", lambda: "numba is not installed")
     with pytest.raises(graphrt.fast.BackendUnavailable, match=r"pip install 'graphrt\[fast\]'"):
         graphrt.load(ROOT / "graphs" / "character.yaml", backend="numba")
     assert backend.resolve("auto") == "numpy"
     assert graphrt.load(ROOT / "graphs" / "character.yaml", backend="auto").instantiate(1).backend == "numpy"
+
+
+_NO_NUMBA = ("import importlib.util, sys; real = importlib.util.find_spec\n"
+             "importlib.util.find_spec = lambda n, *a: None if n == 'numba' else real(n, *a)\n")
+_BROKEN_NUMBA = "broken"     # a numba package that raises on import (as one built for another numpy)
+
+
+@pytest.mark.parametrize("prelude, why", [(_NO_NUMBA, "numba is not installed"),
+                                          (_BROKEN_NUMBA, "numba is installed but does not import")])
+@pytest.mark.parametrize("how", ["option", "environment"])
+@pytest.mark.parametrize("command", ["run", "bench"])
+def test_cli_without_a_working_numba_is_one_line(tmp_path, prelude, why, how, command):
+    import os
+    env = dict(os.environ)
+    if prelude == _BROKEN_NUMBA:
+        fake = tmp_path / "site" / "numba"
+        fake.mkdir(parents=True)
+        (fake / "__init__.py").write_text("raise ImportError('Numba needs NumPy 2.3 or less')\n")
+        env["PYTHONPATH"] = str(tmp_path / "site")
+        prelude = "import sys\n"
+    code = prelude + "from graphrt.cli.main import main; sys.exit(main(sys.argv[1:]))"
+    argv = {"run": ["run", str(ROOT / "graphs" / "character.yaml"), "--duration", "0.1",
+                    "--out", str(tmp_path / "o.npz")],
+            "bench": ["bench", "--count", "2", "--frames", "1", "--repeats", "1", "--quiet"]}[command]
+    if how == "option":
+        argv += ["--backend", "numba"]
+    else:
+        env["GRAPHRT_BACKEND"] = "numba"
+    proc = subprocess.run([sys.executable, "-c", code, *argv], capture_output=True, text=True, cwd=ROOT, env=env)
+    assert proc.returncode == 1, proc.stderr
+    assert f"graphrt {command}: the 'numba' backend needs numba: pip install 'graphrt[fast]' ({why}" in proc.stderr
+    assert "Traceback" not in proc.stderr
+    if command == "run" and how == "option":
+        auto = subprocess.run([sys.executable, "-c", code, *argv[:-1], "auto"], capture_output=True, text=True,
+                              cwd=ROOT, env=env)
+        assert auto.returncode == 0 and "numpy backend" in auto.stderr + auto.stdout, auto.stderr
+
+
+@pytest.mark.parametrize("command", ["run", "bench"])
+def test_cli_bad_backend_in_the_environment_is_a_usage_error(command):
+    import os
+    argv = {"run": ["run", str(ROOT / "graphs" / "character.yaml"), "--duration", "0.1"],
+            "bench": ["bench", "--count", "2", "--frames", "1", "--repeats", "1", "--quiet"]}[command]
+    proc = subprocess.run([sys.executable, "-m", "graphrt.cli.main", *argv], capture_output=True, text=True,
+                          cwd=ROOT, env=dict(os.environ, GRAPHRT_BACKEND="simd"))
+    assert proc.returncode == 2, proc.stderr
+    assert "unknown backend 'simd'; expected one of numpy, numba, auto (from $GRAPHRT_BACKEND)" in proc.stderr
+    assert "Traceback" not in proc.stderr
 
 
 def test_cli_run_without_numba_says_how_to_install(tmp_path):

@@ -27,7 +27,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--dtype", action="append", choices=("float64", "float32"),
                         help="pose dtype (repeatable; default float64)")
     parser.add_argument("--backend", action="append", choices=("numpy", "numba", "auto"),
-                        help="kernel backend (repeatable; default numpy; numba needs graphrt[fast])")
+                        help="kernel backend (repeatable; default $GRAPHRT_BACKEND or numpy; numba needs graphrt[fast])")
     parser.add_argument("--no-naive", action="store_true", help="skip the naive per-character baseline")
     parser.add_argument("--no-shares", action="store_true", help="skip the phase shares pass")
     parser.add_argument("--write", metavar="DIR", help="write the reference graph and assets into DIR and keep them")
@@ -49,7 +49,11 @@ def run(args: argparse.Namespace) -> int:
         return 2
     from graphrt.runtime.backend import resolve
     try:
-        backends = tuple(dict.fromkeys(resolve(b) for b in (args.backend or ("numpy",))))
+        # --backend (repeatable), else $GRAPHRT_BACKEND, else numpy.
+        backends = tuple(dict.fromkeys(resolve(b) for b in (args.backend or (None,))))
+    except ValueError as exc:
+        print(f"graphrt bench: {exc} (from $GRAPHRT_BACKEND)", file=sys.stderr)
+        return 2
     except ImportError as exc:
         print(f"graphrt bench: {exc}", file=sys.stderr)
         return 1

@@ -65,8 +65,17 @@ def run(args: argparse.Namespace) -> int:
     import graphrt
     from graphrt.diagnostics import GraphrtError
 
+    from graphrt.runtime.backend import resolve
     if args.count < 1:
         return _usage("--count must be at least 1")
+    try:
+        # --backend, else $GRAPHRT_BACKEND: checked before any work, so a bad name or a
+        # missing numba is one line, not a traceback.
+        args.backend = resolve(args.backend)
+    except ValueError as err:
+        return _usage(str(err) + " (from $GRAPHRT_BACKEND)")
+    except ImportError as err:
+        return _problem(str(err))
     if not (args.fps > 0 and np.isfinite(args.fps)):
         return _usage("--fps must be a positive number")
     if not (args.duration >= 0 and np.isfinite(args.duration)):
@@ -105,8 +114,6 @@ def run(args: argparse.Namespace) -> int:
                   f"`graphrt convert {args.graph} --rig FILE --clips DIR -o GRAPH.yaml` makes a graph of it",
                   file=sys.stderr)
         return 1
-    except ImportError as err:        # --backend numba without numba installed
-        return _problem(str(err))
     crowd = graph.instantiate(args.count)
     try:
         for name, value in sets:
@@ -279,7 +286,7 @@ def _summary(rec: _Recording, graph, crowd, args) -> str:
     count = crowd.count
     per = rec.wall / max(F * count, 1) * 1e6
     lines = [f"{graph.name}: {F} frames at {args.fps:g} fps ({F / args.fps:g} s), {count} instance(s), "
-             f"{rec.wall * 1000:.1f} ms wall ({per:.1f} µs per character-frame)",
+             f"{rec.wall * 1000:.1f} ms wall ({per:.1f} µs per character-frame, {crowd.backend} backend)",
              f"events sent: {rec.sent}; events raised: {len(rec.events)}; transitions: {len(crowd.trace())}"]
     for m in graph.machines:
         if m.ancestors:

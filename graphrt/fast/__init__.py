@@ -27,15 +27,33 @@ class BackendUnavailable(ImportError):
     """The numba backend was asked for but numba cannot be imported."""
 
 
+_PROBLEM: list[str | None] = []      # memo of `_import_problem` (one import attempt per process)
+
+
+def _import_problem() -> str | None:
+    """None when numba imports, else why not (missing, or broken: e.g. built for another numpy)."""
+    if not _PROBLEM:
+        if importlib.util.find_spec("numba") is None:
+            _PROBLEM.append("numba is not installed")
+        else:
+            try:
+                import numba  # noqa: F401
+                _PROBLEM.append(None)
+            except Exception as exc:    # numba raises ImportError, but also others on a bad install
+                _PROBLEM.append(f"numba is installed but does not import ({type(exc).__name__}: {exc})")
+    return _PROBLEM[0]
+
+
 def available() -> bool:
-    """True when numba can be imported (without importing it)."""
-    return importlib.util.find_spec("numba") is not None
+    """True when numba is installed and imports."""
+    return _import_problem() is None
 
 
 def require() -> None:
-    """Raise `BackendUnavailable` with the install hint when numba is missing."""
-    if not available():
-        raise BackendUnavailable("the 'numba' backend needs numba: pip install 'graphrt[fast]'")
+    """Raise `BackendUnavailable` with the install hint when numba is missing or broken."""
+    problem = _import_problem()
+    if problem is not None:
+        raise BackendUnavailable(f"the 'numba' backend needs numba: pip install 'graphrt[fast]' ({problem})")
 
 
 _HERE = Path(__file__).parent
