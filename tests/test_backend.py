@@ -24,9 +24,10 @@ from graphrt.runtime import backend
 ROOT = Path(__file__).parent.parent
 DATA = Path(__file__).parent / "data" / "runtime"
 
-# How far the compiled kernels may drift from the reference over a whole run (they
-# round in another order; movers integrate the blended velocity over the frames).
-TOL = {np.dtype(np.float64): 1e-8, np.dtype(np.float32): 2e-3}
+# How far the compiled kernels may be from the reference over a whole run. Measured:
+# float rigs (the example graphs) agree exactly; the crowd's quaternions by 6.7e-16
+# (float64) and 3e-7 (float32) after 240 frames — polynomial sines round differently.
+TOL = {np.dtype(np.float64): 1e-12, np.dtype(np.float32): 4e-6}
 
 
 def test_names_resolve(monkeypatch):
@@ -153,7 +154,7 @@ def _compare(ref, fast, dtype):
         np.testing.assert_array_equal(s0, s1, err_msg=f"frame {k}: machine states differ")
         np.testing.assert_allclose(f1, f0, rtol=tol, atol=tol, err_msg=f"frame {k}: floats")
         np.testing.assert_allclose(q1, q0, rtol=0, atol=tol, err_msg=f"frame {k}: quaternions")
-        np.testing.assert_allclose(m1, m0, rtol=tol, atol=tol * 10, err_msg=f"frame {k}: movers")
+        np.testing.assert_allclose(m1, m0, rtol=tol, atol=tol, err_msg=f"frame {k}: movers")
 
 
 def _graph_files():
@@ -251,3 +252,30 @@ def test_kernel_cache_is_dropped_when_a_fast_source_changes(tmp_path):
     (tmp_path / _STAMP).write_text("0" * 64 + "\n")           # as after an upgrade or an edit
     assert refresh_kernel_cache(tmp_path) is True
     assert not (tmp_path / "blend.lerp-1.py311.nbi").exists()
+
+
+def test_every_compiled_kernel_runs(monkeypatch, crowd_graph):
+    """The comparisons above would pass if the numba backend silently fell back to numpy
+    everywhere: count the kernels' calls and the cases they took (returned True)."""
+    real = backend.kernels_for("numba")
+    taken = {f: 0 for f in backend.Kernels.__dataclass_fields__ if f != "name"}
+
+    def spy(field, fn):
+        def call(*args, **kwargs):
+            result = fn(*args, **kwargs)
+            if result is not None and result is not False:
+                taken[field] += 1
+            return result
+        return call
+
+    fields = {f: spy(f, getattr(real, f)) for f in taken}
+    monkeypatch.setitem(backend._LOADED, "numba", backend.Kernels("numba", **fields))
+    runs = [(crowd_graph, {}), (ROOT / "graphs" / "upper_lower.yaml", {"aim_weight": np.linspace(0.1, 0.9, 8)}),
+            (ROOT / "graphs" / "character.yaml", {})]
+    for path, params in runs:
+        crowd = graphrt.load(path, backend="numba").instantiate(8)
+        for name, value in params.items():
+            crowd.set(name, value)
+        for _ in range(5):
+            crowd.update(1 / 60)
+    assert all(taken.values()), f"kernels never taken: {[f for f, n in taken.items() if not n]}"
