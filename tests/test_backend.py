@@ -279,3 +279,27 @@ def test_every_compiled_kernel_runs(monkeypatch, crowd_graph):
         for _ in range(5):
             crowd.update(1 / 60)
     assert all(taken.values()), f"kernels never taken: {[f for f, n in taken.items() if not n]}"
+
+
+def test_cache_folders_are_where_numba_puts_the_kernels(monkeypatch, tmp_path):
+    from numba.core.caching import UserProvidedCacheLocator
+    import graphrt.fast.sampling as fs
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path))
+    sub = UserProvidedCacheLocator.get_suitable_cache_subpath(fs.__file__)
+    folders = graphrt.fast.kernel_cache_folders()
+    assert folders[0] == Path(fs.__file__).parent / "__pycache__"
+    assert tmp_path / sub in folders
+
+
+@pytest.mark.parametrize("name", ["numpy", "numba"])
+def test_warm_up_runs_a_throwaway_set(name):
+    """`warm_up` drives its own set (every parameter over its range, every event once)
+    and leaves nothing behind: a real set afterwards starts from the initial state."""
+    for path in (ROOT / "graphs" / "character.yaml", ROOT / "graphs" / "upper_lower.yaml"):
+        g = graphrt.load(path, backend=name)
+        assert g.warm_up(updates=12) > 0.0
+        fresh = g.instantiate(3)
+        ref = graphrt.load(path, backend=name).instantiate(3)
+        a, b = fresh.update(1 / 60), ref.update(1 / 60)
+        np.testing.assert_array_equal(a.pose.floats, b.pose.floats)
+        np.testing.assert_array_equal(a.mover, b.mover)

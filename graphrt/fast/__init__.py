@@ -18,9 +18,10 @@ from __future__ import annotations
 
 import hashlib
 import importlib.util
+import os
 from pathlib import Path
 
-__all__ = ["available", "require", "BackendUnavailable", "refresh_kernel_cache"]
+__all__ = ["available", "require", "BackendUnavailable", "refresh_kernel_cache", "kernel_cache_folders"]
 
 
 class BackendUnavailable(ImportError):
@@ -58,37 +59,66 @@ def require() -> None:
 
 _HERE = Path(__file__).parent
 _STAMP = "graphrt-fast-sources.sha256"
+# Sources whose code or constants the kernels compile in: this package, and the modules
+# it takes constants from (extrapolation classes, float kinds).
+_SOURCES = ("fast/*.py", "hermite.py", "runtime/layout.py")
 
 
-def refresh_kernel_cache(folder: Path = _HERE / "__pycache__") -> bool:
-    """Drop numba's on-disk kernels when any source of this package changed.
+def _sources_digest() -> str:
+    digest = hashlib.sha256()
+    root = _HERE.parent
+    for pattern in _SOURCES:
+        for source in sorted(root.glob(pattern)):
+            digest.update(str(source.relative_to(root)).encode())
+            digest.update(source.read_bytes())
+    return digest.hexdigest()
+
+
+def kernel_cache_folders() -> list[Path]:
+    """Where numba may keep this package's compiled kernels: the in-tree `__pycache__`,
+    `$NUMBA_CACHE_DIR`'s folder for it, and numba's user-wide fallback folder (both named
+    as numba's cache locators name them: parent folder + SHA-1 of the source folder)."""
+    source_dir = os.path.dirname(os.path.abspath(__file__))
+    sub = "_".join([os.path.basename(source_dir), hashlib.sha1(source_dir.encode()).hexdigest()])
+    folders = [_HERE / "__pycache__"]
+    if os.environ.get("NUMBA_CACHE_DIR"):
+        folders.append(Path(os.environ["NUMBA_CACHE_DIR"]) / sub)
+    try:
+        from numba.misc.appdirs import AppDirs
+        folders.append(Path(AppDirs(appname="numba", appauthor=False).user_cache_dir) / sub)
+    except ImportError:
+        pass
+    return folders
+
+
+def refresh_kernel_cache(folder: Path | None = None) -> bool:
+    """Drop numba's on-disk kernels when a source they compile in has changed.
 
     numba keys a cached kernel on its own module file only, so a kernel whose inlined
-    helpers in `_math.py` changed (an upgrade, an edit) would load stale machine code.
-    The cache folder therefore carries a digest of every `graphrt/fast/*.py`; when it
-    differs, the cached kernels (``*.nbi``, ``*.nbc``) are deleted and numba compiles
-    afresh. Called once by `graphrt.fast._math`, before any kernel runs. Returns True
-    when it deleted something; a folder that cannot be written is left alone (numba
-    then uses its own fallback cache location).
+    helpers in `_math.py` (or constants from `graphrt.hermite`, `graphrt.runtime.layout`)
+    changed — an upgrade, an edit — would load stale machine code. Every cache folder
+    (`kernel_cache_folders`, or just `folder`) therefore carries a digest of those
+    sources; where it differs, the cached kernels (``*.nbi``, ``*.nbc``) are deleted and
+    numba compiles afresh. Called by the kernel modules before any kernel runs. Returns
+    True when it deleted something; a folder that cannot be written is left alone.
     """
-    digest = hashlib.sha256()
-    for source in sorted(_HERE.glob("*.py")):
-        digest.update(source.name.encode())
-        digest.update(source.read_bytes())
-    want = digest.hexdigest()
-    stamp = folder / _STAMP
-    try:
-        if stamp.read_text(encoding="ascii").strip() == want:
-            return False
-    except OSError:
-        pass
+    want = _sources_digest()
     removed = False
-    try:
-        folder.mkdir(exist_ok=True)
-        for cached in list(folder.glob("*.nbi")) + list(folder.glob("*.nbc")):
-            cached.unlink()
-            removed = True
-        stamp.write_text(want + "\n", encoding="ascii")
-    except OSError:
-        return removed
+    for place in ([folder] if folder is not None else kernel_cache_folders()):
+        stamp = place / _STAMP
+        try:
+            if stamp.read_text(encoding="ascii").strip() == want:
+                continue
+        except OSError:
+            pass
+        if folder is None and place != _HERE / "__pycache__" and not place.exists():
+            continue              # numba never wrote there: nothing to drop, no folder to make
+        try:
+            place.mkdir(parents=True, exist_ok=True)
+            for cached in list(place.glob("*.nbi")) + list(place.glob("*.nbc")):
+                cached.unlink()
+                removed = True
+            stamp.write_text(want + "\n", encoding="ascii")
+        except OSError:
+            continue
     return removed

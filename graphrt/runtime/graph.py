@@ -157,6 +157,34 @@ class CompiledGraph:
         from .instances import InstanceSet
         return InstanceSet(self, count, seed=seed, prune=prune, backend=backend)
 
+    def warm_up(self, backend: str | None = None, updates: int = 30) -> float:
+        """Compile (or load from numba's cache) the kernels this graph needs now, instead
+        of in the first updates of a real instance set; returns the seconds it took.
+
+        Runs a throwaway set of a few characters whose parameters span their ranges and
+        which receive every event once, so fades, blends and samplers of most paths run.
+        A path it never reaches still compiles on first use. With the numpy backend
+        there is nothing to compile and this is just a short run.
+        """
+        import time
+        start = time.perf_counter()
+        crowd = self.instantiate(4, seed=0, backend=backend)
+        table = self.parameters
+        for i, name in enumerate(table.names):
+            lo, hi = float(table.minimum[i]), float(table.maximum[i])
+            lo, hi = (lo if np.isfinite(lo) else -1.0), (hi if np.isfinite(hi) else 1.0)
+            if table.types[i] == "bool":
+                crowd.set(name, np.array([False, True, False, True]))
+            elif table.types[i] == "int":
+                crowd.set(name, np.round(np.linspace(lo, hi, 4)))
+            else:
+                crowd.set(name, np.linspace(lo, hi, 4))
+        for k in range(updates):
+            if k < len(self.events):
+                crowd.send(self.events[k], where=[k % 4])
+            crowd.update(1 / 60)
+        return time.perf_counter() - start
+
 
 # -- loading -------------------------------------------------------------------------------
 
