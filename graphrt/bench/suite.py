@@ -86,7 +86,9 @@ def run_benchmark(config: BenchConfig, progress: Callable[[str], None] | None = 
         rows: list[dict] = []
         for backend, dtype in ((b, d) for b in config.backends for d in config.dtypes):
             graph = measure.load(path, dtype, backend)
-            # The first updates compile the numba kernels (cached on disk afterwards).
+            if backend != "numpy":
+                say(f"{backend} {dtype}: compiling the kernels (loaded from numba's cache after the first run)")
+                say(f"{backend} {dtype}: kernels ready in {graph.warm_up():.1f} s")
             per_instance, scratch = measure._slopes(graph, (256, 512))
             for n in config.counts:
                 say(f"{backend} {dtype} N={n}: batched")
