@@ -29,6 +29,7 @@ and weights (S from the table; indices in a row are distinct), which
 """
 from __future__ import annotations
 
+import bisect
 from dataclasses import dataclass
 from enum import Enum
 
@@ -37,6 +38,11 @@ import numpy as np
 from ..diagnostics import Diagnostic, GraphError
 
 __all__ = ["Blendspace", "BlendspaceKind", "delaunay"]
+
+# The ufunc behind np.clip (same results, zero signs included), without np.clip's Python
+# wrapper: weights are computed every frame, often for a handful of rows.
+_clip = getattr(getattr(np, "_core", None), "umath", None)
+_clip = getattr(_clip, "clip", None) or np.clip
 
 
 class BlendspaceKind(str, Enum):
@@ -287,31 +293,97 @@ class Blendspace:
 
     def weights(self, query) -> np.ndarray:
         """Dense (B, K) weights at query points (B, D): ≥ 0, rows sum to 1."""
-        idx, w = self.sparse(query)
+        q = np.asarray(query, dtype=np.float64)
+        if q.ndim == 1:
+            q = q[:, None] if self.dimensions == 1 else q[None, :]
+        kind = self.kind
+        if kind in (BlendspaceKind.LINE, BlendspaceKind.GRID2, BlendspaceKind.GRID3):
+            if q.shape[0] == 1:
+                return self._multilinear_one(q)
+            # Straight into the dense array: one scatter of the cell corners' weights.
+            idx, w = self._multilinear(q)
+            b, k = q.shape[0], self.num_samples
+            out = np.zeros((b, k))
+            idx += np.arange(0, b * k, k)[:, None]
+            out.reshape(-1)[idx] = w
+            return out
+        idx, w = self.sparse(q)
         out = np.zeros((idx.shape[0], self.num_samples))
         np.put_along_axis(out, idx, w, axis=1)
         return out
 
+    def _grid_plan(self) -> tuple:
+        """Per axis: (first, last, key widths, flat stride); per corner: the axis bits
+        and the flat offset of its grid node from the cell's; the flat sample grid.
+        Built on first use (a blendspace is never changed)."""
+        plan = self.__dict__.get("_plan")
+        if plan is None:
+            strides = [s // self.grid.itemsize for s in self.grid.strides]
+            axes = tuple((float(ax[0]), float(ax[-1]), np.diff(ax), strides[d]) for d, ax in enumerate(self.axes))
+            n = 1 << len(self.axes)
+            bits = [np.array([(c >> d) & 1 for c in range(n)], dtype=np.intp) for d in range(len(self.axes))]
+            offsets = sum(b * strides[d] for d, b in enumerate(bits))
+            plan = (axes, bits, np.asarray(offsets, dtype=np.intp), np.ascontiguousarray(self.grid).reshape(-1))
+            object.__setattr__(self, "_plan", plan)
+        return plan
+
+    def _multilinear_one(self, q: np.ndarray) -> np.ndarray:
+        """Dense (1, K) weights of one query point, in Python floats: the same IEEE
+        operations as `_multilinear` (clip, search, (x − a)/width, products in axis
+        order), so the same bits, at a fraction of the cost of numpy calls on one row."""
+        plan = self.__dict__.get("_plan_one")
+        if plan is None:
+            axes, bits, offsets, flat = self._grid_plan()
+            plan = ([(lo, hi, [float(a) for a in ax], [float(w) for w in widths], stride)
+                     for (lo, hi, widths, stride), ax in zip(axes, self.axes)],
+                    [[int(b[c]) for b in bits] for c in range(offsets.shape[0])],
+                    [int(o) for o in offsets], [int(k) for k in flat])
+            object.__setattr__(self, "_plan_one", plan)
+        axes, corner_bits, offsets, flat = plan
+        base = 0
+        pairs = []
+        for d, (lo, hi, ax, widths, stride) in enumerate(axes):
+            x = float(q[0, d])
+            x = lo if x < lo else hi if x > hi else x            # np.clip, NaN passes
+            i = bisect.bisect_right(ax, x) - 1
+            i = 0 if i < 0 else len(ax) - 2 if i > len(ax) - 2 else i
+            u = (x - ax[i]) / widths[i]
+            u = 0.0 if u < 0.0 else 1.0 if u > 1.0 else u
+            pairs.append((1.0 - u, u))
+            base += i * stride
+        row = [0.0] * self.num_samples
+        for c, cb in enumerate(corner_bits):
+            w = pairs[0][cb[0]]
+            for d in range(1, len(cb)):
+                w = w * pairs[d][cb[d]]
+            row[flat[base + offsets[c]]] = w
+        return np.array([row])
+
     def _multilinear(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        b = q.shape[0]
-        cells, fracs = [], []
-        for d, ax in enumerate(self.axes):
-            x = np.clip(q[:, d], ax[0], ax[-1])
-            i = np.clip(np.searchsorted(ax, x, side="right") - 1, 0, ax.size - 2)
-            u = (x - ax[i]) / (ax[i + 1] - ax[i])
-            cells.append(i)
-            fracs.append(np.clip(u, 0.0, 1.0))
-        dim = len(self.axes)
-        n = 1 << dim
-        idx = np.empty((b, n), dtype=np.intp)
-        w = np.ones((b, n))
-        for corner in range(n):
-            node = []
-            for d in range(dim):
-                bit = (corner >> d) & 1
-                node.append(cells[d] + bit)
-                w[:, corner] *= fracs[d] if bit else 1.0 - fracs[d]
-            idx[:, corner] = self.grid[tuple(node)]
+        """(B, 2^D) grid-corner sample indices and weights, corners in binary order
+        (bit d set: the upper neighbour along axis d); a corner's weight is the product
+        over the axes, in axis order, of u_d or 1 − u_d."""
+        axes, bits, offsets, flat = self._grid_plan()
+        base = None
+        w = None
+        for d, (lo, hi, widths, stride) in enumerate(axes):
+            ax = self.axes[d]
+            x = _clip(q[:, d], lo, hi)
+            i = np.searchsorted(ax, x, side="right")
+            i -= 1
+            _clip(i, 0, ax.size - 2, out=i)
+            u = (x - ax[i]) / widths[i]
+            _clip(u, 0.0, 1.0, out=u)
+            pair = np.empty((q.shape[0], 2))
+            np.subtract(1.0, u, out=pair[:, 0])
+            pair[:, 1] = u
+            f = pair if len(axes) == 1 else pair[:, bits[d]]       # (B, 2^D): 1 − u or u per corner
+            if w is None:
+                w, base = f, i * stride
+            else:
+                w *= f
+                base += i * stride
+        idx = flat[base[:, None] + offsets]
         return idx, w
 
     def _barycentric(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
