@@ -45,11 +45,14 @@ How it is fast (this runs every frame with one time per character):
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Sequence
+from typing import TYPE_CHECKING, Sequence
 
 import numpy as np
 
 from .clip import Extrapolation, FloatTrack
+
+if TYPE_CHECKING:
+    from .runtime.backend import Kernels
 
 __all__ = ["HermitePack"]
 
@@ -338,7 +341,7 @@ class HermitePack:
             groups=groups, direct=direct,
         )
 
-    def sample(self, times: np.ndarray, kernels=None) -> np.ndarray:
+    def sample(self, times: np.ndarray, kernels: Kernels | None = None) -> np.ndarray:
         """Every channel at every time: `times` (T,) seconds → (T, n) float64.
         `kernels` (graphrt.runtime.backend.Kernels) samples the pack in compiled code
         when it has a `sample_hermite` entry that takes the case."""

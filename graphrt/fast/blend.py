@@ -187,8 +187,8 @@ def _weighted_kernel(fl, ql, e, used, heavy, lin, sca, period, inv_period, has_a
         ref = fl[hk]
         for j in range(m):
             acc[j] = zero
-        for i in range(used.shape[0]):
-            k = used[i]
+        for u in range(used.shape[0]):
+            k = used[u]
             ek = e[r, k]
             if ek == zero:
                 continue

@@ -45,13 +45,16 @@ weight 0, a playing one 1):
 """
 from __future__ import annotations
 
-from typing import Sequence
+from typing import TYPE_CHECKING, Sequence
 
 import numpy as np
 
 from ..pose import Pose
 from . import kernels as K
 from .layout import MaskIndices, PoseLayout
+
+if TYPE_CHECKING:
+    from .backend import Kernels
 
 __all__ = [
     "dissolve", "add", "subtract", "scale", "add_scale", "bilinear", "trilinear", "multilinear",
@@ -150,7 +153,7 @@ def _geo_lerp(a: np.ndarray, b: np.ndarray, t: np.ndarray) -> np.ndarray:
 
 def _lerp_pose(layout: PoseLayout, a: Pose, b: Pose, t: np.ndarray, out: Pose,
                a_absent: np.ndarray | None = None, b_absent: np.ndarray | None = None,
-               kernels=None) -> Pose:
+               kernels: Kernels | None = None) -> Pose:
     """Dissolve without weights: floats by kind, quats slerp (t = 0 gives `a` exactly).
 
     Rows flagged `b_absent` (`a_absent`) become exact copies of `a` (`b`): the absent
@@ -174,7 +177,7 @@ def _lerp_pose(layout: PoseLayout, a: Pose, b: Pose, t: np.ndarray, out: Pose,
     return out
 
 
-def _lerp_values(layout: PoseLayout, a: Pose, b: Pose, t: np.ndarray, out: Pose, kernels) -> None:
+def _lerp_values(layout: PoseLayout, a: Pose, b: Pose, t: np.ndarray, out: Pose, kernels: Kernels | None) -> None:
     """Floats by kind and quaternion slerp, compiled when `kernels` takes the case."""
     if kernels is not None and kernels.lerp_pose(layout, a, b, t, out):
         return
@@ -237,7 +240,7 @@ def dissolve_coefficients(wa, wb, t) -> tuple[np.ndarray, np.ndarray, np.ndarray
 # -- nodes --------------------------------------------------------------------------------
 
 def dissolve(layout: PoseLayout, a: Pose, wa, b: Pose, wb, t, *, out: Pose | None = None,
-             kernels=None) -> tuple[Pose, np.ndarray]:
+             kernels: Kernels | None = None) -> tuple[Pose, np.ndarray]:
     """Cross dissolve from `a` (t = 0) to `b` (t = 1); t clamped to [0, 1].
 
     Floats lerp (angles the short way, scale geometrically), quaternions slerp the short
@@ -272,7 +275,7 @@ def _present(w, batch: int) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _additive(layout: PoseLayout, base: Pose, delta: Pose, f: np.ndarray | None, out: Pose,
-              kernels=None) -> Pose:
+              kernels: Kernels | None = None) -> Pose:
     """out = base ⊕ f·delta (f None: f = 1). `out` may be base or delta."""
     if kernels is not None and kernels.additive(layout, base, delta, f, out):
         return out
@@ -308,7 +311,7 @@ def _fix_missing(layout: PoseLayout, result: Pose, base: Pose, delta: Pose, f, h
 
 
 def add(layout: PoseLayout, a: Pose, wa, b: Pose, wb, *, out: Pose | None = None,
-        kernels=None) -> tuple[Pose, np.ndarray]:
+        kernels: Kernels | None = None) -> tuple[Pose, np.ndarray]:
     """a + b: floats add (scale kind multiplies), quaternions ``qa ⊗ qb`` (b applied first,
     in a's frame: b is a delta on top of a). Missing b adds nothing; missing a is rest."""
     return _layered(layout, a, wa, b, wb, None, out, kernels)
@@ -368,7 +371,7 @@ def scale(layout: PoseLayout, a: Pose, wa, f, *, out: Pose | None = None) -> tup
 
 
 def add_scale(layout: PoseLayout, base: Pose, wbase, delta: Pose, wdelta, f, *,
-              out: Pose | None = None, kernels=None) -> tuple[Pose, np.ndarray]:
+              out: Pose | None = None, kernels: Kernels | None = None) -> tuple[Pose, np.ndarray]:
     """base + f·delta in one pass (the lecture's precomputed body-turn blender):
     floats ``base + f·d`` (scale kind ``base·d^f``), quaternions ``q_base ⊗ q_d^f``.
     Equal to ``add(base, scale(delta, f))``. Missing delta: base; missing base: rest."""
@@ -376,7 +379,7 @@ def add_scale(layout: PoseLayout, base: Pose, wbase, delta: Pose, wdelta, f, *,
 
 
 def _layered(layout: PoseLayout, base: Pose, wbase, delta: Pose, wdelta, fv, out: Pose | None,
-             kernels=None) -> tuple[Pose, np.ndarray]:
+             kernels: Kernels | None = None) -> tuple[Pose, np.ndarray]:
     """`add` (fv None) and `add_scale` (fv the factors): base with delta layered on top,
     rows missing an input fixed afterwards by the weight rules."""
     wb, pb = _present(wbase, base.batch)
@@ -392,7 +395,7 @@ def _layered(layout: PoseLayout, base: Pose, wbase, delta: Pose, wdelta, fv, out
 
 
 def multilinear(layout: PoseLayout, poses: Sequence[Pose], weights: Sequence, factors: Sequence, *,
-                out: Pose | None = None, kernels=None) -> tuple[Pose, np.ndarray]:
+                out: Pose | None = None, kernels: Kernels | None = None) -> tuple[Pose, np.ndarray]:
     """Nested dissolves over 2^D corner poses (D = len(factors)) in binary corner order:
     corner i has bit d of i set where factor d is 1 (bilinear: p00, p10, p01, p11).
 
@@ -444,21 +447,21 @@ def multilinear(layout: PoseLayout, poses: Sequence[Pose], weights: Sequence, fa
 
 
 def bilinear(layout: PoseLayout, poses: Sequence[Pose], weights: Sequence, s, t, *,
-             out: Pose | None = None, kernels=None) -> tuple[Pose, np.ndarray]:
+             out: Pose | None = None, kernels: Kernels | None = None) -> tuple[Pose, np.ndarray]:
     """Four corner poses ``[p00, p10, p01, p11]`` at (s, t) = (0,0) (1,0) (0,1) (1,1):
     ``dissolve(dissolve(p00, p10, s), dissolve(p01, p11, s), t)``, s and t in [0, 1]."""
     return multilinear(layout, poses, weights, (s, t), out=out, kernels=kernels)
 
 
 def trilinear(layout: PoseLayout, poses: Sequence[Pose], weights: Sequence, s, t, u, *,
-              out: Pose | None = None, kernels=None) -> tuple[Pose, np.ndarray]:
+              out: Pose | None = None, kernels: Kernels | None = None) -> tuple[Pose, np.ndarray]:
     """Eight corner poses in binary order 000, 100, 010, 110, 001, 101, 011, 111 of
     (s, t, u): nested dissolves along s, then t, then u."""
     return multilinear(layout, poses, weights, (s, t, u), out=out, kernels=kernels)
 
 
 def weighted(layout: PoseLayout, poses: Sequence[Pose], weights, coeffs, *,
-             out: Pose | None = None, kernels=None) -> tuple[Pose, np.ndarray]:
+             out: Pose | None = None, kernels: Kernels | None = None) -> tuple[Pose, np.ndarray]:
     """The weighted mean of K poses (blendspace): `coeffs` (B, K) blend coefficients
     (e.g. `Blendspace.weights`), `weights` (B, K) or K arrays (B,) the inputs' weights.
 
@@ -576,7 +579,7 @@ class CombinePart:
 
 
 def combine(layout: PoseLayout, base: Pose | None, wbase, parts: Sequence[CombinePart], *,
-            out: Pose | None = None, kernels=None) -> tuple[Pose, np.ndarray]:
+            out: Pose | None = None, kernels: Kernels | None = None) -> tuple[Pose, np.ndarray]:
     """Assemble a pose from parts: start from `base` (the rest pose when None or missing)
     and, in order, dissolve each part's masked columns in by ``α = clip(weight)·w_part``
     (α = 1 replaces them). Unmasked columns keep the base (or an earlier part)."""
