@@ -9,18 +9,29 @@ the check, so a link inside the roots pointing outside them is refused too.
 
 Loaded rigs and clips are cached by (resolved path, mtime, size, options[, rig]) so that
 validating a thousand documents naming the same files reads each file once; a changed
-file (new mtime or size) is read again.
+file (new mtime or size) is read again. A clip bound to a rig is keyed on the rig's
+*structure* (`rig_fingerprint`), not on the rig object: an inline rig is rebuilt on every
+load, and an unchanged one must find the clips bound for it last time, while an edited
+one (a rest value, a joint) must not.
 """
 from __future__ import annotations
 
+import dataclasses
+import hashlib
+import io
+import operator
 import os
+import pickle
 import threading
 from collections import OrderedDict
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable, Sequence
+from typing import TYPE_CHECKING, Any, Callable, Mapping, Sequence
 
 from ..diagnostics import FormatError
+
+if TYPE_CHECKING:  # pragma: no cover
+    from ..rig import Rig
 
 
 @dataclass(frozen=True)
@@ -152,3 +163,55 @@ def freeze(options: dict) -> tuple:
             return tuple(f(x) for x in v)
         return v
     return f(options)
+
+
+def rig_fingerprint(rig: "Rig") -> bytes:
+    """A digest of everything a rig is made of — every field of the rig and of its joints,
+    float channels and quaternion slots (names, kinds, rest values, hierarchy, Euler
+    orders, mirror tables, masks, name, source) — so that two rigs built alike get the
+    same digest and any difference, however small, gives another.
+
+    Clip loaders bind to the rig's layout, rest values and joints (a BVH clip reads the
+    joints' Euler orders), and their error messages name the rig, so a bound clip depends
+    on all of it; taking every field, rather than the ones binding reads today, keeps the
+    key right when a loader starts reading another. The fields are pickled without the
+    memo (equal values give equal bytes however they share objects; floats exactly, so
+    -0.0 and 0.0 differ) and hashed. Computed once per rig object (≈ 1 ms for a 64-joint
+    glTF rig) and kept beside its fields, the rig being frozen.
+    """
+    digest = rig.__dict__.get("_asset_fingerprint")
+    if digest is None:
+        buffer = io.BytesIO()
+        pickler = pickle.Pickler(buffer, protocol=pickle.HIGHEST_PROTOCOL)
+        pickler.fast = True          # no memo: the bytes depend on values only, not on object sharing
+        pickler.dump(_rig_fields(rig))
+        digest = hashlib.blake2b(buffer.getvalue(), digest_size=16).digest()
+        object.__setattr__(rig, "_asset_fingerprint", digest)
+    return digest
+
+
+def _rig_fields(rig: "Rig") -> tuple:
+    """The rig's fields by name; its joints, channels and slots as tuples of their fields
+    (not pickled whole: pickling a dataclass takes its __dict__, caches included)."""
+    out = []
+    for f in dataclasses.fields(rig):
+        value = getattr(rig, f.name)
+        if isinstance(value, tuple) and value and dataclasses.is_dataclass(value[0]):
+            value = tuple(_field_values(item) for item in value)
+        elif isinstance(value, Mapping):
+            value = tuple(sorted((str(k), v) for k, v in value.items()))
+        out.append((f.name, value))
+    return tuple(out)
+
+
+_FIELD_GETTERS: dict[type, Callable[[Any], tuple]] = {}
+
+
+def _field_values(item: Any) -> tuple:
+    """(type name, the fields of dataclass instance `item` in declaration order)."""
+    getter = _FIELD_GETTERS.get(type(item))
+    if getter is None:
+        names = [f.name for f in dataclasses.fields(item)]
+        get = operator.attrgetter(*names)
+        getter = _FIELD_GETTERS[type(item)] = (lambda x, get=get: (get(x),)) if len(names) == 1 else get
+    return (type(item).__qualname__, getter(item))

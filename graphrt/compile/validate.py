@@ -34,7 +34,7 @@ from ..document.limits import DEFAULT_LIMITS, Limits
 from ..document.reader import ReadResult, read_document
 from ..rig import Rig
 from . import dag as D
-from .assets import DEFAULT_CACHE, AssetCache, AssetRoots, freeze, resolve_reference
+from .assets import DEFAULT_CACHE, AssetCache, AssetRoots, freeze, resolve_reference, rig_fingerprint
 from .codes import make
 
 BUILTIN_EVENTS = ("END", "NEAR_GROUND", "HIT_WALL")
@@ -709,7 +709,9 @@ class _Checker:
                 continue      # the rig failed: an .anim clip cannot be read meaningfully without it
             options = {k: v for k, v in (("scale", c.scale), ("quaternions", c.quaternions)) if v is not None}
             animation = c.animation
-            key = ("clip", resolved, freeze(options), animation, id(rig) if rig is not None else None)
+            # the rig's structure, not its identity: an inline rig (or a file rig the document
+            # adjusts) is a new object on every load, and an unchanged one should find its clips
+            key = ("clip", resolved, freeze(options), animation, rig_fingerprint(rig) if rig is not None else None)
             def unbound(resolved=resolved, animation=animation, options=options, name=name):
                 # the loader refused to bind: read the clip in its own layout to say what differs
                 opts = dict(options)
@@ -725,7 +727,6 @@ class _Checker:
                                     channel_fallback=unbound)
             if clip is None:
                 continue
-            # keep the rig alive with the cache entry: its id is part of the key
             self.clips[name] = clip
             if c.range is not None:
                 a, b = c.range
