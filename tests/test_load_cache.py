@@ -235,3 +235,12 @@ def test_rigs_built_alike_share_a_fingerprint_and_any_field_changes_it(tmp_path:
     digests = {what: rig_fingerprint(r) for what, r in changed.items()}
     digests["original"] = rig_fingerprint(rig)
     assert len(set(digests.values())) == len(digests), digests
+
+
+def test_a_rig_that_cannot_be_fingerprinted_keeps_its_own_key(tmp_path: Path):
+    write_clip(tmp_path)
+    rig = validate_file(write_doc(tmp_path), cache=AssetCache()).rig
+    odd = dataclasses.replace(rig, masks={"legs": lambda: None})   # not picklable
+    alike = dataclasses.replace(rig, masks={"legs": lambda: None})
+    assert rig_fingerprint(odd) == rig_fingerprint(odd) != rig_fingerprint(alike)
+    assert rig_fingerprint(odd) != rig_fingerprint(rig)

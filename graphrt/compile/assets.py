@@ -184,8 +184,13 @@ def rig_fingerprint(rig: "Rig") -> bytes:
         buffer = io.BytesIO()
         pickler = pickle.Pickler(buffer, protocol=pickle.HIGHEST_PROTOCOL)
         pickler.fast = True          # no memo: the bytes depend on values only, not on object sharing
-        pickler.dump(_rig_fields(rig))
-        digest = hashlib.blake2b(buffer.getvalue(), digest_size=16).digest()
+        try:
+            pickler.dump(_rig_fields(rig))
+            digest = hashlib.blake2b(buffer.getvalue(), digest_size=16).digest()
+        except (pickle.PicklingError, TypeError, AttributeError, ValueError):
+            # a field holding something unpicklable: this rig object's own token (its clips
+            # are bound again for the next rig, as before, but never served to another)
+            digest = b"unique:" + os.urandom(16)
         object.__setattr__(rig, "_asset_fingerprint", digest)
     return digest
 
