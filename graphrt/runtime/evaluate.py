@@ -99,17 +99,20 @@ def _evaluate_scope(st: RuntimeState, scope_id: int, rows: np.ndarray, dest: Pos
     n = rows.shape[0]
     env = Env(st, rows, scope.machine)
     facts: list = [None] * len(ops)      # the op's factor values: scalars or (n,) arrays
-    coefs: list = [None] * len(ops)      # per input: coefficient (0: not read) or None
-    may: list = [None] * len(ops)        # may contribute: (n,) bool or True
+    reads_in: list = [None] * len(ops)   # per input: where its coefficient is non-zero
+    may: list = [None] * len(ops)        # may contribute: (n,) bool or a Python bool
     for i, op in enumerate(ops):
         if isinstance(op, PlayerOp):
             may[i] = ~st.p_done[op.player, rows] if g.players[op.player].end == "stop" else True
         elif op.inputs:
-            facts[i], coefs[i] = _factors(op, env, n)
+            facts[i], nz = reads_in[i] = _factors(op, env, n)
+            if op.kind == "blendspace" and n > 1 and all(may[j] is True for j in op.inputs):
+                may[i] = facts[i][1].any(axis=1)
+                continue
             acc = False
             for k, j in enumerate(op.inputs):
-                c = coefs[i][k]
-                acc = acc | (may[j] if c is None else (may[j] & (c != 0)))
+                c = nz[k]
+                acc = acc | (may[j] if c is None else (may[j] & c))
             may[i] = acc
         else:
             may[i] = True
@@ -125,9 +128,12 @@ def _evaluate_scope(st: RuntimeState, scope_id: int, rows: np.ndarray, dest: Pos
             ni = need[i]
             if ni is None:
                 continue
-            c = coefs[i]
+            nz = None if reads_in[i] is None else reads_in[i][1]
             for k, j in enumerate(ops[i].inputs):
-                nk = ni & may[j] if c is None or c[k] is None else ni & may[j] & (c[k] != 0)
+                c = None if nz is None else nz[k]
+                nk = ni & may[j]
+                if c is not None:
+                    nk = c if nk is True else nk & c
                 need[j] = nk if need[j] is None else need[j] | nk
     else:
         need = [True] * len(ops)
@@ -162,7 +168,8 @@ def _evaluate_scope(st: RuntimeState, scope_id: int, rows: np.ndarray, dest: Pos
             if sub is None and op.kind == "combine" and op.has_base and owned[op.inputs[0]] \
                     and reads[op.inputs[0]] == 1:
                 into = poses[op.inputs[0]]
-            pose, w = _evaluate_op(st, op, rows, sub, env, poses, weights, facts[i], coefs[i], into)
+            pose, w = _evaluate_op(st, op, rows, sub, env, poses, weights, facts[i],
+                                   None if reads_in[i] is None else reads_in[i][1], into)
             owned[i] = True                # its buffer, `dest`, its base's, or new arrays
         if sub is not None:
             pose, w = _scatter(st, (scope_id, i), pose, w, sub, n)
@@ -212,13 +219,23 @@ def _unit(expr, env: Env):
     return min(max(v, 0.0), 1.0) if np.ndim(v) == 0 else np.clip(v, 0.0, 1.0)
 
 
+def _nonzero(c, n: int):
+    """Where a coefficient is non-zero: a Python bool for a scalar (and for one row:
+    cheaper than numpy calls on (1,) arrays), else an (n,) bool array."""
+    if np.ndim(c) == 0:
+        return bool(c != 0)
+    m = c != 0
+    return bool(m[0]) if n == 1 else m
+
+
 def _factors(op, env: Env, n: int) -> tuple[list, list]:
-    """(factor values, per-input coefficients) of a blend op. A coefficient is 0 where
-    the input cannot matter, None where the input is always read."""
+    """(factor values, per-input reads) of a blend op: where each input's coefficient is
+    non-zero (the input matters there), or None where the input is always read. A
+    blendspace's factors are its (n, K) weights and their non-zero mask."""
     k = op.kind
     if k == "dissolve":
         t = _unit(op.factors[0], env)
-        return [t], [1.0 - t, t]
+        return [t], [_nonzero(1.0 - t, n), _nonzero(t, n)]
     if k in ("bilinear", "trilinear"):
         f = [_unit(x, env) for x in op.factors]
         out = []
@@ -226,14 +243,15 @@ def _factors(op, env: Env, n: int) -> tuple[list, list]:
             c = 1.0
             for d, x in enumerate(f):
                 c = c * (x if (corner >> d) & 1 else 1.0 - x)
-            out.append(c)
+            out.append(_nonzero(c, n))
         return f, out
     if k == "blendspace":
         w = blendspace_weights(op, env, n)
-        return [w], [w[:, s] for s in range(w.shape[1])]
+        nz = w != 0
+        return [w, nz], (nz[0].tolist() if n == 1 else [nz[:, s] for s in range(w.shape[1])])
     if k == "combine":
         parts = [_unit(w, env) for w in op.weights]
-        return parts, ([None] if op.has_base else []) + parts
+        return parts, ([None] if op.has_base else []) + [_nonzero(p, n) for p in parts]
     return [_value(f, env) for f in op.factors], [None] * len(op.inputs)
 
 
@@ -289,7 +307,7 @@ def _scatter(st: RuntimeState, key: tuple[int, int], pose: Pose, w: np.ndarray, 
     return Pose(floats, quats), wf
 
 
-def _evaluate_op(st: RuntimeState, op, rows: np.ndarray, sub, env: Env, poses, weights, facts, coefs,
+def _evaluate_op(st: RuntimeState, op, rows: np.ndarray, sub, env: Env, poses, weights, facts, nonzero,
                  into: Pose | None = None):
     """One blend or pose op on rows `rows[sub]` (all of `rows` when sub is None). `into`
     (None: new arrays) receives the result: the op's buffer, the caller's `dest`, or a
@@ -302,15 +320,23 @@ def _evaluate_op(st: RuntimeState, op, rows: np.ndarray, sub, env: Env, poses, w
         return _pose_op(st, op, r, env if sub is None else Env(st, r, env.machine))
     # An input whose coefficient is 0 on a row is passed as absent there (weight 0), in
     # pruned and unpruned runs alike: the blend then copies the other inputs exactly.
+    f = [_sl(x, sub) for x in facts]
+    if op.kind == "blendspace" and all(poses[j] is not None for j in op.inputs):
+        # All K input weights as one (m, K) matrix (weights are never negative, so
+        # `weighted`'s clip to >= 0 leaves them as they are): one product, no K columns.
+        ws = np.stack([weights[j] if sub is None else weights[j][sub] for j in op.inputs], axis=1)
+        ws *= f[1]
+        ins = [(_take(poses[j], weights[j], sub)[0], None) for j in op.inputs]
+        return blend.weighted(layout, [p for p, _ in ins], ws, f[0], out=into, kernels=st.kernels)
     ins = []
     for k, j in enumerate(op.inputs):
         if poses[j] is None:
             ins.append((None, 0.0))
             continue
         pose, w = _take(poses[j], weights[j], sub)
-        c = coefs[k]
+        c = nonzero[k]
         if c is not None:
-            w = w * (_sl(c, sub) != 0)
+            w = w * _sl(c, sub)
         ins.append((pose, w))
     if any(p is None for p, _ in ins):
         rest = layout.rest_pose(m, st.dtype)
