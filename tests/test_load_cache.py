@@ -244,3 +244,21 @@ def test_a_rig_that_cannot_be_fingerprinted_keeps_its_own_key(tmp_path: Path):
     alike = dataclasses.replace(rig, masks={"legs": lambda: None})
     assert rig_fingerprint(odd) == rig_fingerprint(odd) != rig_fingerprint(alike)
     assert rig_fingerprint(odd) != rig_fingerprint(rig)
+
+
+def test_clips_naming_one_file_resolve_it_once_and_a_missing_one_is_reported_for_each(tmp_path: Path, monkeypatch):
+    import graphrt.compile.validate as validate
+    write_clip(tmp_path)
+    calls: list[str] = []
+    real = validate.resolve_reference
+    monkeypatch.setattr(validate, "resolve_reference", lambda ref, roots: calls.append(ref) or real(ref, roots))
+    doc = write_doc(tmp_path)
+    doc.write_text(doc.read_text().replace(
+        "  walk: {source: walk.bvh}\n",
+        "  walk: {source: walk.bvh}\n  again: {source: walk.bvh}\n  gone: {source: nope.bvh}\n"
+        "  gone_too: {source: nope.bvh}\n"))
+    result = validate_file(doc, cache=AssetCache())
+    assert sorted(calls) == ["nope.bvh", "walk.bvh"]
+    assert result.clips["again"] is result.clips["walk"]
+    missing = [d for d in result.diagnostics if d.code == "file-missing"]
+    assert [d.path for d in missing] == [("clips", "gone", "source"), ("clips", "gone_too", "source")]

@@ -34,7 +34,7 @@ from ..document.limits import DEFAULT_LIMITS, Limits
 from ..document.reader import ReadResult, read_document
 from ..rig import Rig
 from . import dag as D
-from .assets import DEFAULT_CACHE, AssetCache, AssetRoots, freeze, resolve_reference, rig_fingerprint
+from .assets import DEFAULT_CACHE, AssetCache, AssetRoots, Resolved, freeze, resolve_reference, rig_fingerprint
 from .codes import make
 
 BUILTIN_EVENTS = ("END", "NEAR_GROUND", "HIT_WALL")
@@ -189,6 +189,9 @@ class _Checker:
         self.clips: dict[str, Clip] = {}
         self._tracked_by_clip: dict[str, set[str]] = {}   # glTF rigs: channels each clip animates
         self.masks: dict[str, tuple[str, ...]] = {}
+        # reference -> Resolved: clips cut from one file name it many times (the benchmark's
+        # 14 clips, one glTF), and resolving walks the path with a stat per component
+        self._resolved: dict[str, Resolved] = {}
 
     # -- reporting -------------------------------------------------------------------------
     def report(self, code: str, message: str, path: tuple, *, key: bool = False, hint: str | None = None,
@@ -601,7 +604,9 @@ class _Checker:
             self.check_pose_values()
 
     def resolve(self, reference: str, path: tuple) -> Path | None:
-        r = resolve_reference(reference, self.roots)
+        r = self._resolved.get(reference)
+        if r is None:
+            r = self._resolved[reference] = resolve_reference(reference, self.roots)
         if r.problem is not None:
             code, message, hint = r.problem
             self.report(code, message, path, hint=hint)
