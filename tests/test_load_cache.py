@@ -262,3 +262,20 @@ def test_clips_naming_one_file_resolve_it_once_and_a_missing_one_is_reported_for
     assert result.clips["again"] is result.clips["walk"]
     missing = [d for d in result.diagnostics if d.code == "file-missing"]
     assert [d.path for d in missing] == [("clips", "gone", "source"), ("clips", "gone_too", "source")]
+
+
+def test_a_clip_file_swapped_for_another_of_the_same_size_and_mtime_is_read_again(tmp_path: Path, clip_reads):
+    clip_file = write_clip(tmp_path, leg=10)
+    doc = write_doc(tmp_path)
+    cache = AssetCache()
+    before = valid(doc, cache).clips["walk"]
+    old = clip_file.stat()
+    staged = tmp_path / "staged.bvh"
+    staged.write_text(BVH.format(leg="40"))                # same size, other content ...
+    os.utime(staged, ns=(old.st_atime_ns, old.st_mtime_ns))  # ... and the old mtime kept (cp -p)
+    os.replace(staged, clip_file)
+    assert (clip_file.stat().st_size, clip_file.stat().st_mtime_ns) == (old.st_size, old.st_mtime_ns)
+    after = valid(doc, cache).clips["walk"]
+    leg = after.float_names.index("leg.rz")
+    assert after is not before and clip_reads == ["walk.bvh", "walk.bvh"]
+    assert after.evaluate(np.array([0.0])).floats[0, leg] == pytest.approx(np.radians(40))

@@ -7,9 +7,9 @@ below it, plus any folder the caller names (`graphrt validate --root DIR`,
 the error `path-outside-roots` and the file is not opened. Symlinks are resolved before
 the check, so a link inside the roots pointing outside them is refused too.
 
-Loaded rigs and clips are cached by (resolved path, mtime, size, options[, rig]) so that
-validating a thousand documents naming the same files reads each file once; a changed
-file (new mtime or size) is read again. A clip bound to a rig is keyed on the rig's
+Loaded rigs and clips are cached by (resolved path, mtime, size, inode, ctime, options[, rig])
+so that validating a thousand documents naming the same files reads each file once; a
+changed file (new mtime, size, inode or ctime) is read again. A clip bound to a rig is keyed on the rig's
 *structure* (`rig_fingerprint`), not on the rig object: an inline rig is rebuilt on every
 load, and an unchanged one must find the clips bound for it last time, while an edited
 one (a rest value, a joint) must not.
@@ -119,8 +119,11 @@ class AssetCache:
 
     @staticmethod
     def file_key(path: Path) -> tuple:
+        """What tells one version of a file from another without reading it: mtime and size,
+        plus the inode and ctime, which catch a same-size file swapped in with its old mtime
+        kept (`cp -p`, `rsync -t`, an editor's save-by-rename of a restored file)."""
         st = path.stat()
-        return (str(path), st.st_mtime_ns, st.st_size)
+        return (str(path), st.st_mtime_ns, st.st_size, st.st_ino, st.st_dev, st.st_ctime_ns)
 
     def get(self, key: tuple, load: Callable[[], Any]) -> Any:
         """The cached value for `key`, loading (once) on a miss. Raises the cached
