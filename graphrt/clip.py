@@ -152,6 +152,8 @@ class Clip:
         t = np.asarray(times, dtype=np.float64)
         if self.wrap != "cycle":
             return t
+        if t.size == 1 and self.start <= float(t.reshape(-1)[0]) <= self.end:
+            return t            # one time inside (a NaN takes the array path below)
         duration = self.end - self.start
         outside = (t < self.start) | (t > self.end)
         if not outside.any():
@@ -161,6 +163,18 @@ class Clip:
         return np.where(outside, self.start + np.mod(t - self.start, duration), t)
 
     def _plan(self, dtype=np.float64) -> "_SamplingPlan":
+        plans = self.__dict__.get("_plans")          # by the dtype as given: no np.dtype() per call
+        plan = None if plans is None else plans.get(dtype)
+        if plan is not None:
+            return plan
+        plan = self._plan_of(dtype)
+        if plans is None:
+            plans = {}
+            object.__setattr__(self, "_plans", plans)
+        plans[dtype] = plan
+        return plan
+
+    def _plan_of(self, dtype) -> "_SamplingPlan":
         dtype = np.dtype(dtype)
         key = "_sampling_plan" if dtype == np.float64 else f"_sampling_plan_{dtype.name}"
         plan = self.__dict__.get(key)

@@ -397,7 +397,7 @@ def sample_player(st: RuntimeState, pid: int, rows: np.ndarray, out: Pose | None
     if delta is not None:
         # Root motion: the mover channels carry this update's change, blended like the pose.
         floats[:, g.layout.mover_columns] = delta[rows]
-    w = (~st.p_done[pid, rows]).astype(np.float64) if p.end == "stop" else np.ones(rows.shape[0])
+    w = (~st.p_done[pid, rows]).astype(np.float64) if p.end == "stop" else st.ones[: rows.shape[0]]
     return Pose(floats, quats), w
 
 
