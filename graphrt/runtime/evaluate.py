@@ -268,7 +268,7 @@ def _take(pose: Pose, w: np.ndarray, sub):
 
 def _buffer(st: RuntimeState, key: tuple, n: int, fshape: tuple, qshape: tuple, dtype) -> Pose:
     """The first `n` rows of a pose buffer kept in the runtime state under `key`
-    (capacity the instance count; zeros when new). Frame scratch, not state: never
+    (capacity a root chunk, or `n` when more; zeros when new). Frame scratch, not state: never
     snapshotted, contents only meaningful until the op's consumers have run."""
     buffers = st.__dict__.setdefault("_scatter_buffers", {})
     held = buffers.get(key)
@@ -278,6 +278,16 @@ def _buffer(st: RuntimeState, key: tuple, n: int, fshape: tuple, qshape: tuple, 
         held = (np.zeros((cap,) + fshape, dtype=dtype), np.zeros((cap,) + qshape, dtype=dtype))
         buffers[key] = held
     return Pose(held[0][:n], held[1][:n])
+
+
+def _ones(st: RuntimeState, n: int) -> np.ndarray:
+    """n ones, read-only (the weight of playing players), kept with the frame buffers."""
+    buffers = st.__dict__.setdefault("_scatter_buffers", {})
+    held = buffers.get("ones")
+    if held is None or held.shape[0] < n:
+        held = buffers["ones"] = np.ones(max(n, min(st.count, ROOT_CHUNK)))
+        held.flags.writeable = False
+    return held[:n]
 
 
 def _op_buffer(st: RuntimeState, key, n: int) -> Pose:
@@ -397,7 +407,7 @@ def sample_player(st: RuntimeState, pid: int, rows: np.ndarray, out: Pose | None
     if delta is not None:
         # Root motion: the mover channels carry this update's change, blended like the pose.
         floats[:, g.layout.mover_columns] = delta[rows]
-    w = (~st.p_done[pid, rows]).astype(np.float64) if p.end == "stop" else st.ones[: rows.shape[0]]
+    w = (~st.p_done[pid, rows]).astype(np.float64) if p.end == "stop" else _ones(st, rows.shape[0])
     return Pose(floats, quats), w
 
 

@@ -84,14 +84,11 @@ class RuntimeState:
         self.prune = True
         self.kernels = None                # graphrt.runtime.backend.Kernels; None: numpy reference
         self.all_idx = np.arange(n)
-        # Offsets 0, "not passive" and weights 1 for every instance (read-only: shared by
-        # every update).
+        # Offsets 0 and "not passive" for every instance (read-only: shared by every update).
         self.zeros = np.zeros(n)
         self.falses = np.zeros(n, dtype=bool)
-        self.ones = np.ones(n)             # the weight of playing players (`ones[:m]`)
         self.zeros.flags.writeable = False
         self.falses.flags.writeable = False
-        self.ones.flags.writeable = False
         self.deferred_noted = np.zeros((Mn, n), dtype=bool)
         self.deferred_rows: list[tuple[int, int, int, int, int]] = []
         self.launch_fn = None              # set by the instance set: mover launch(rows, speed)
