@@ -481,8 +481,11 @@ def _evaluate_machine(st: RuntimeState, mid: int, rows: np.ndarray, dest: Pose |
     src = st.src[mid, rows]
     fading = src != NO_SOURCE
     any_fade = bool(fading.any())
-    live_src = src >= 0
-    states = np.unique(cur) if not live_src.any() else np.union1d(cur, src[live_src])
+    if n and not any_fade and (n == 1 or bool((cur == cur[0]).all())):
+        states = cur[:1]                  # one state and no fade (always at N = 1): no sort
+    else:
+        live_src = src >= 0
+        states = np.unique(cur) if not live_src.any() else np.union1d(cur, src[live_src])
     if states.shape[0] == 1 and not any_fade:
         # Every row in one state, no fade: the body's pose is the machine's.
         out, w_out, owned = _evaluate_scope(st, mach.states[int(states[0])].body, rows, dest)
