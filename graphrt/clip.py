@@ -278,6 +278,7 @@ class _SamplingPlan:
     hermite_is_all: bool                    # the Hermite pack yields every column, in order
     dtype: np.dtype = np.dtype(np.float64)  # of the sampled packs' tables and the outputs
     quats_whole: bool = False               # the quaternion pack yields every slot, in order
+    sampled_span: slice | None = None       # `sampled_cols` as a slice when consecutive
 
     @classmethod
     def build(cls, clip: Clip, dtype=np.float64, hermite: object | None = None) -> "_SamplingPlan":
@@ -311,11 +312,14 @@ class _SamplingPlan:
             from .sampling import QuatPack
             quat_pack = QuatPack.build(clip.quat_tracks, dtype=dtype)
         h_cols = np.array([f_index[t.name] for t in herm], dtype=np.intp)
+        s_cols = [f_index[t.name] for t in other]
+        span = slice(s_cols[0], s_cols[0] + len(s_cols)) if s_cols and s_cols == list(
+            range(s_cols[0], s_cols[0] + len(s_cols))) else None
         q_cols = np.array([q_index[t.name] for t in clip.quat_tracks], dtype=np.intp)
         return cls(
             num_floats=m, rest_floats=rest_f, rest_quats=rest_q,
             hermite=hermite, hermite_cols=h_cols,
-            sampled=sampled, sampled_cols=np.array([f_index[t.name] for t in other], dtype=np.intp),
+            sampled=sampled, sampled_cols=np.array(s_cols, dtype=np.intp), sampled_span=span,
             quat_pack=quat_pack, quat_cols=q_cols,
             hermite_is_all=(h_cols.shape[0] == m and bool(np.all(h_cols == np.arange(m)))),
             dtype=dtype, quats_whole=(quat_pack is not None and q_cols.shape[0] == n
@@ -334,7 +338,10 @@ class _SamplingPlan:
         if self.hermite is not None:
             out[:, self.hermite_cols] = self.hermite.sample(t, kernels=kernels)
         if self.sampled is not None:
-            out[:, self.sampled_cols] = self.sampled.sample(t, kernels=kernels)
+            if self.sampled_span is not None:      # straight into those columns of `out`
+                self.sampled.sample(t, out[:, self.sampled_span], kernels=kernels)
+            else:
+                out[:, self.sampled_cols] = self.sampled.sample(t, kernels=kernels)
         return out
 
     def sample_quats(self, t: np.ndarray, out: np.ndarray | None = None, kernels=None) -> np.ndarray:
