@@ -331,13 +331,21 @@ def _evaluate_op(st: RuntimeState, op, rows: np.ndarray, sub, env: Env, poses, w
     # An input whose coefficient is 0 on a row is passed as absent there (weight 0), in
     # pruned and unpruned runs alike: the blend then copies the other inputs exactly.
     f = [_sl(x, sub) for x in facts]
-    if op.kind == "blendspace" and all(poses[j] is not None for j in op.inputs):
-        # All K input weights as one (m, K) matrix (weights are never negative, so
-        # `weighted`'s clip to >= 0 leaves them as they are): one product, no K columns.
-        ws = np.stack([weights[j] if sub is None else weights[j][sub] for j in op.inputs], axis=1)
-        ws *= f[1]
-        ins = [(_take(poses[j], weights[j], sub)[0], None) for j in op.inputs]
-        return blend.weighted(layout, [p for p, _ in ins], ws, f[0], out=into, kernels=st.kernels)
+    if op.kind == "blendspace":
+        present = [j for j in op.inputs if poses[j] is not None]
+        if present:
+            # All K input weights as one (m, K) matrix (weights are never negative, so
+            # `weighted`'s clip to >= 0 leaves them as they are): one product, no K
+            # columns. An input not evaluated has weight 0 and is never read: another
+            # input's pose stands in for it.
+            zero = st.zeros[:m]
+            ws = np.stack([zero if poses[j] is None else weights[j] if sub is None else weights[j][sub]
+                           for j in op.inputs], axis=1)
+            ws *= f[1]
+            filler = _take(poses[present[0]], weights[present[0]], sub)[0]
+            ins = [filler if poses[j] is None or j == present[0] else _take(poses[j], weights[j], sub)[0]
+                   for j in op.inputs]
+            return blend.weighted(layout, ins, ws, f[0], out=into, kernels=st.kernels)
     ins = []
     for k, j in enumerate(op.inputs):
         if poses[j] is None:
