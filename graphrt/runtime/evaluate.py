@@ -269,15 +269,24 @@ def _take(pose: Pose, w: np.ndarray, sub):
 def _buffer(st: RuntimeState, key: tuple, n: int, fshape: tuple, qshape: tuple, dtype) -> Pose:
     """The first `n` rows of a pose buffer kept in the runtime state under `key`
     (capacity a root chunk, or `n` when more; zeros when new). Frame scratch, not state: never
-    snapshotted, contents only meaningful until the op's consumers have run."""
+    snapshotted, contents only meaningful until the op's consumers have run.
+
+    Quaternions are component-major — the first 4·n·N values of one flat array seen as
+    a (4, n, N) block, exposed as its (n, N, 4) transposed view — so each component plane
+    is contiguous for every n and the compiled kernels run with unit strides (a (4, cap,
+    N) buffer cut to n rows would not be contiguous; measured 5–10× slower in numba).
+    Rows of earlier frames are not kept in place when n changes, only finite values."""
     buffers = st.__dict__.setdefault("_scatter_buffers", {})
     held = buffers.get(key)
-    if (held is None or held[0].shape[0] < n or held[0].shape[1:] != fshape or held[1].shape[1:] != qshape
+    q_rest = qshape[:-1]
+    q_size = int(np.prod(q_rest, dtype=np.int64)) * qshape[-1]
+    if (held is None or held[0].shape[0] < n or held[0].shape[1:] != fshape or held[2] != qshape
             or held[0].dtype != dtype or held[1].dtype != dtype):
         cap = max(n, min(st.count, ROOT_CHUNK))   # every scope sees at most a chunk of rows
-        held = (np.zeros((cap,) + fshape, dtype=dtype), np.zeros((cap,) + qshape, dtype=dtype))
+        held = (np.zeros((cap,) + fshape, dtype=dtype), np.zeros(cap * q_size, dtype=dtype), qshape)
         buffers[key] = held
-    return Pose(held[0][:n], held[1][:n])
+    quats = held[1][: n * q_size].reshape((qshape[-1], n) + q_rest).transpose(1, 2, 0)
+    return Pose(held[0][:n], quats)
 
 
 def _ones(st: RuntimeState, n: int) -> np.ndarray:
