@@ -173,6 +173,23 @@ def _place(out: np.ndarray, columns: np.ndarray | slice, block: np.ndarray) -> N
         out[:, columns] = block
 
 
+def _sample_groups(groups, t: np.ndarray, out: np.ndarray, sample_group, ws: "_Workspace",
+                   tail: tuple[int, ...]) -> None:
+    """Every group of a pack at times `t` into its columns of `out`. `sample_group` (a
+    compiled kernel entry, or None) takes the groups it supports: a group that is all of
+    `out` straight into it (kernels write any strides), others into the workspace block;
+    numpy samples the rest."""
+    for group in groups:
+        if sample_group is not None and group.whole and sample_group(group, t, out):
+            continue
+        block = out if group.whole and out.flags.c_contiguous else \
+            ws.get("block", (t.shape[0], group.width) + tail, out.dtype)
+        # (a kernel that declined `out` itself is not asked again)
+        if not (sample_group is not None and block is not out and sample_group(group, t, block)):
+            group.sample_into(t, block, ws)
+        _place(out, group.columns, block)
+
+
 def _columns(columns: list[int], n: int) -> tuple[np.ndarray | slice, bool]:
     """Output columns as a slice when contiguous; and whether they are all columns in order."""
     if columns == list(range(columns[0], columns[0] + len(columns))):
@@ -266,14 +283,8 @@ class FloatPack:
         t = np.asarray(times, dtype=np.float64).reshape(-1)
         if out is None:
             out = np.empty((t.shape[0], len(self.names)), dtype=self.dtype)
-        for group in self.groups:
-            if kernels is not None and group.whole and kernels.sample_float_group(group, t, out):
-                continue
-            block = out if group.whole and out.flags.c_contiguous else \
-                self.workspace.get("block", (t.shape[0], group.width), out.dtype)
-            if kernels is None or not kernels.sample_float_group(group, t, block):
-                group.sample_into(t, block, self.workspace)
-            _place(out, group.columns, block)
+        _sample_groups(self.groups, t, out, None if kernels is None else kernels.sample_float_group,
+                       self.workspace, ())
         return out
 
 
@@ -419,15 +430,8 @@ class QuatPack:
             return self._sample_rows(t, out, kernels, rows)
         if out is None:
             out = np.empty((t.shape[0], len(self.names), 4), dtype=self.dtype)
-        for group in self.groups:
-            # Compiled kernels write any strides: straight into `out` when the group is all of it.
-            if kernels is not None and group.whole and kernels.sample_quat_group(group, t, out):
-                continue
-            block = out if group.whole and out.flags.c_contiguous else \
-                self.workspace.get("block", (t.shape[0], group.width, 4), out.dtype)
-            if kernels is None or not kernels.sample_quat_group(group, t, block):
-                group.sample_into(t, block, self.workspace)
-            _place(out, group.columns, block)
+        _sample_groups(self.groups, t, out, None if kernels is None else kernels.sample_quat_group,
+                       self.workspace, (4,))
         return out
 
     def _sample_rows(self, t: np.ndarray, out: np.ndarray, kernels, rows: np.ndarray) -> np.ndarray:

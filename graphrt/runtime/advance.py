@@ -136,15 +136,7 @@ def _advance_block(st: RuntimeState, block: LoopBlock, rows: np.ndarray, start: 
     d = block.durations
     # (take() gathers the (k, n) block about 3x faster than mixed slice/fancy indexing)
     raw = (st.p_time[P] if every else st.p_time[P].take(rows, axis=1)) + rates * (st.dt - start)
-    n = np.floor(raw * block.inverse)
-    phase = raw - n * d
-    # The same two branch-free corrections as players.advance: phase in [0, d).
-    under = phase < 0.0
-    n -= under
-    phase += under * d
-    over = phase >= d
-    n += over
-    phase -= over * d
+    n, phase = players.loop_phase(raw, d, block.inverse)   # as players.advance: phase in [0, d)
     st.p_time[key] = phase
     if every:
         st.p_loops[P] += n.astype(np.int64)

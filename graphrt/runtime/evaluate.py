@@ -368,7 +368,6 @@ def _evaluate_op(st: RuntimeState, op, rows: np.ndarray, sub, env: Env, poses, w
     if any(p is None for p, _ in ins):
         rest = layout.rest_pose(m, st.dtype)
         ins = [(rest, np.zeros(m)) if p is None else (p, w) for p, w in ins]
-    f = [_sl(x, sub) for x in facts]
     k = op.kind
     kern = st.kernels
     out = into
@@ -412,13 +411,10 @@ def sample_player(st: RuntimeState, pid: int, rows: np.ndarray, out: Pose | None
     g = st.graph
     p = g.players[pid]
     clip = g.clips[p.clip]
-    t = st.p_time[pid, rows]
-    if clip.clip.wrap != "cycle" and p.end == "loop":
-        t = st.p_loops[pid, rows] * clip.duration + t
-    # Into this player's buffer, kept across frames (a player is sampled once per
-    # scope evaluation; the root output is copied before it leaves, `evaluate_scope`).
+    # A player is sampled once per scope evaluation, so its buffer is free to reuse; the
+    # root's result is a new pose (`evaluate_scope`), so no Frame sees this buffer.
     buf = _op_buffer(st, ("player", pid), rows.shape[0]) if out is None else out
-    pose = clip.clip.evaluate(clip.clip.start + t, dtype=st.dtype, out=buf, kernels=st.kernels)
+    pose = clip.clip.evaluate(_clip_times(st, pid, rows), dtype=st.dtype, out=buf, kernels=st.kernels)
     floats, quats = pose.floats, pose.quats
     delta = st.p_delta.get(pid)
     if delta is not None:
@@ -434,20 +430,28 @@ def sample_player_rows(st: RuntimeState, pid: int, rows: np.ndarray, sub: np.nda
     full-batch buffer (`_scatter`'s contract: other rows keep finite filler, weight 0)."""
     g = st.graph
     p = g.players[pid]
-    clip = g.clips[p.clip]
     r = rows[sub]
-    t = st.p_time[pid, r]
-    if clip.clip.wrap != "cycle" and p.end == "loop":
-        t = st.p_loops[pid, r] * clip.duration + t
     n = rows.shape[0]
-    full = _buffer(st, key, n, (g.layout.num_floats,), (g.layout.num_quats, 4), st.dtype)
-    clip.clip.evaluate(clip.clip.start + t, dtype=st.dtype, out=full, kernels=st.kernels, rows=sub)
+    full = _op_buffer(st, key, n)
+    g.clips[p.clip].clip.evaluate(_clip_times(st, pid, r), dtype=st.dtype, out=full, kernels=st.kernels,
+                                  rows=sub)
     delta = st.p_delta.get(pid)
     if delta is not None:
         full.floats[sub[:, None], g.layout.mover_columns] = delta[r]
     w = np.zeros(n)
     w[sub] = (~st.p_done[pid, r]) if p.end == "stop" else 1.0
     return full, w
+
+
+def _clip_times(st: RuntimeState, pid: int, rows: np.ndarray) -> np.ndarray:
+    """Source times of player `pid`'s clip for `rows`: its local time, plus the loops it
+    made when the clip itself does not cycle."""
+    p = st.graph.players[pid]
+    clip = st.graph.clips[p.clip]
+    t = st.p_time[pid, rows]
+    if clip.clip.wrap != "cycle" and p.end == "loop":
+        t = st.p_loops[pid, rows] * clip.duration + t
+    return clip.clip.start + t
 
 
 def _pose_op(st: RuntimeState, op: PoseOp, rows: np.ndarray, env: Env) -> tuple[Pose, np.ndarray]:

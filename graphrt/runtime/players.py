@@ -51,7 +51,7 @@ from enum import Enum
 import numpy as np
 
 __all__ = ["EndMode", "PlayerState", "MarkerHits", "Advance", "advance", "crossings",
-           "frame_interval", "unrolled_time", "normalized_phase"]
+           "frame_interval", "unrolled_time", "normalized_phase", "loop_phase"]
 
 
 class EndMode(str, Enum):
@@ -168,6 +168,21 @@ def _vec(x, batch: int, dtype=np.float64) -> np.ndarray:
     return np.full(batch, a, dtype=dtype) if a.ndim == 0 else a.reshape(batch)
 
 
+def loop_phase(raw: np.ndarray, d, inv_d) -> tuple[np.ndarray, np.ndarray]:
+    """(whole periods n, phase in [0, d)) of an unrolled looping time `raw`: n = ⌊raw/d⌋
+    through `inv_d` = 1/d, then two branch-free corrections, because rounding can leave
+    the phase a hair below 0 or on d (1/d may misplace n by one)."""
+    n = np.floor(raw * inv_d)
+    phase = raw - n * d
+    under = phase < 0.0
+    n -= under
+    phase += under * d
+    over = phase >= d
+    n += over
+    phase -= over * d
+    return n, phase
+
+
 def advance(state: PlayerState, rate, dt, duration: float, end_mode: EndMode | str = EndMode.LOOP, *,
             paused=None, markers=None, event: str = "END") -> Advance:
     """Advance players by the update's wall-clock length `dt` (scalar or (B,)) at `rate`
@@ -209,17 +224,7 @@ def advance(state: PlayerState, rate, dt, duration: float, end_mode: EndMode | s
         new_state = PlayerState(loops, np.zeros(batch), new_stopped)
         wraps = np.zeros(batch, dtype=np.int64)
     elif end_mode is EndMode.LOOP:
-        raw = phase + step
-        n = np.floor(raw * (1.0 / d))
-        new_phase = raw - n * d
-        # Rounding can leave the phase a hair below 0 or on d (1/d may misplace n by
-        # one); two branch-free corrections put it in [0, d) with n to match.
-        under = new_phase < 0.0
-        n -= under
-        new_phase += under * d
-        over = new_phase >= d
-        n += over
-        new_phase -= over * d
+        n, new_phase = loop_phase(phase + step, d, 1.0 / d)
         wraps = n.astype(np.int64)
         new_state = PlayerState(loops + wraps, new_phase, stopped)
         end_offset = None
