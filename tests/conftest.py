@@ -8,6 +8,7 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 PROJECT = Path(__file__).resolve().parent.parent
@@ -27,3 +28,21 @@ def shared_file(relative: str) -> Path:
 @pytest.fixture
 def shared():
     return shared_file
+
+
+def random_inputs(crowd, rng, k: int, every: int, p_event: float) -> None:
+    """The host's side of frame k of a random run: every `every` frames new per-instance
+    values for each parameter (within its range, clipped to [-2, 3]), and each host event
+    sent to a random half of the instances with probability `p_event`. The same rng
+    draws give the same run, so two sets (backends, plans) can be compared frame by frame."""
+    graph, count = crowd.graph, crowd.count
+    P = graph.parameters
+    if k % every == 0:
+        for i, name in enumerate(P.names):
+            lo, hi = max(P.minimum[i], -2.0), min(P.maximum[i], 3.0)
+            v = rng.integers(0, 2, count).astype(bool) if P.types[i] == "bool" else \
+                np.round(rng.uniform(lo, hi, count)) if P.types[i] == "int" else rng.uniform(lo, hi, count)
+            crowd.set(name, v)
+    for e in graph.events:
+        if e not in ("END", "NEAR_GROUND", "HIT_WALL") and rng.random() < p_event:
+            crowd.send(e, where=rng.random(count) < 0.5)

@@ -18,6 +18,8 @@ import pytest
 import graphrt
 from graphrt.runtime import advance
 
+from conftest import random_inputs
+
 DATA = Path(__file__).parent / "data" / "runtime"
 GRAPHS = Path(__file__).parent.parent / "graphs"
 
@@ -47,19 +49,9 @@ def _run(graph, variant: str, count: int = 24, frames: int = 150, seed: int = 3)
         graph = dataclasses.replace(graph, advance_plans=tuple(change(p, graph) for p in graph.advance_plans))
     crowd = graph.instantiate(count)
     rng = np.random.default_rng(seed)
-    P = graph.parameters
-    events = [e for e in graph.events if e not in ("END", "NEAR_GROUND", "HIT_WALL")]
     out = []
     for k in range(frames):
-        if k % 9 == 0:
-            for i, name in enumerate(P.names):
-                lo, hi = max(P.minimum[i], -2.0), min(P.maximum[i], 3.0)
-                v = rng.integers(0, 2, count).astype(bool) if P.types[i] == "bool" else \
-                    np.round(rng.uniform(lo, hi, count)) if P.types[i] == "int" else rng.uniform(lo, hi, count)
-                crowd.set(name, v)
-        for e in events:
-            if rng.random() < 0.1:
-                crowd.send(e, where=rng.random(count) < 0.5)
+        random_inputs(crowd, rng, k, every=9, p_event=0.1)
         f = crowd.update(1 / 60 if k % 5 else 1 / 45)
         out += [f.pose.floats, f.pose.quats, f.mover, crowd._st.p_time.copy(), crowd._st.p_loops.copy(),
                 crowd._st.cur.copy()]

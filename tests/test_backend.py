@@ -21,6 +21,8 @@ from graphrt.bench.reference import write_reference_graph
 from graphrt.bench.workload import CrowdHost, Workload
 from graphrt.runtime import backend
 
+from conftest import random_inputs
+
 ROOT = Path(__file__).parent.parent
 DATA = Path(__file__).parent / "data" / "runtime"
 
@@ -130,19 +132,9 @@ def _drive(graph, name: str, count: int, frames: int, seed: int):
     and events (the same for every backend)."""
     crowd = graph.instantiate(count, seed=seed, backend=name)
     rng = np.random.default_rng(seed)
-    P = graph.parameters
-    events = [e for e in graph.events if e not in ("END", "NEAR_GROUND", "HIT_WALL")]
     out = []
     for k in range(frames):
-        if k % 11 == 0:
-            for i, pname in enumerate(P.names):
-                lo, hi = max(P.minimum[i], -2.0), min(P.maximum[i], 3.0)
-                v = rng.integers(0, 2, count).astype(bool) if P.types[i] == "bool" else \
-                    np.round(rng.uniform(lo, hi, count)) if P.types[i] == "int" else rng.uniform(lo, hi, count)
-                crowd.set(pname, v)
-        for e in events:
-            if rng.random() < 0.08:
-                crowd.send(e, where=rng.random(count) < 0.5)
+        random_inputs(crowd, rng, k, every=11, p_event=0.08)
         f = crowd.update(1 / 60 if k % 7 else 1 / 40)
         out.append((f.pose.floats, f.pose.quats, f.mover, crowd._st.cur.copy()))
     return out
