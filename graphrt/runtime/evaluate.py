@@ -61,7 +61,7 @@ def evaluate_scope(st: RuntimeState, scope_id: int, rows: np.ndarray) -> tuple[P
     if scope_id != 0:
         return _evaluate_scope(st, scope_id, rows)[:2]
     layout = st.graph.layout
-    out = Pose(np.empty((n, layout.num_floats), st.dtype), np.empty((n, layout.num_quats, 4), st.dtype))
+    out = layout.new_pose(n, st.dtype, component_major=True)
     if n <= ROOT_CHUNK:
         pose, w, _ = _evaluate_scope(st, scope_id, rows, out)
         _place(out, pose)

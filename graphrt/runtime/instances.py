@@ -278,7 +278,7 @@ class InstanceSet:
         st.deferred_rows = []
         mover = self._move(pose, st.dt)
         st.time, st.k = t1, st.k + 1
-        frame = Frame(Pose(pose.floats[:, : g.layout.num_rig_floats].copy(), np.ascontiguousarray(pose.quats)),
+        frame = Frame(Pose(pose.floats[:, : g.layout.num_rig_floats].copy(), pose.quats),
                       mover, events, t1, st.k)
         self._notify(frame)
         return frame

@@ -63,7 +63,7 @@ class RuntimeState:
         for mc in g.machines:
             if mc.has_fades:
                 self.last_f[mc.index] = np.zeros((n, M), dtype=self.dtype)
-                self.last_q[mc.index] = np.zeros((n, Q, 4), dtype=self.dtype)
+                self.last_q[mc.index] = np.zeros((4, n, Q), dtype=self.dtype).transpose(1, 2, 0)
                 self.snapshots[mc.index] = SnapshotPool(n, M, Q, self.dtype)
         # Root-motion players: their mover-channel change over the current update (n, 6).
         self.p_delta: dict[int, np.ndarray] = {
