@@ -43,6 +43,10 @@ class Kernels:
     #: `graphrt.fast.hermite.sample_hermite(pack, t, out=None) -> array | None` (None:
     #: left to numpy) for `HermitePack.sample`.
     sample_hermite: Callable | None = None
+    #: `graphrt.fast.fused.clip_tables(groups, dtype)` and `weighted_clips(...)`: a blend
+    #: space of clips sampled and averaged in one pass (None: the per-op path).
+    clip_tables: Callable | None = None
+    weighted_clips: Callable[..., bool] | None = None
 
 
 def default_backend() -> str:
@@ -78,9 +82,11 @@ def kernels_for(name: str | None) -> Kernels | None:
     held = _LOADED.get(concrete)
     if held is None:
         from ..fast import blend as fb
+        from ..fast import fused as ff
         from ..fast import hermite as fh
         from ..fast import sampling as fs
         held = Kernels(concrete, fs.sample_quat_group, fs.sample_float_group, fb.lerp_pose, fb.additive,
-                       fb.weighted_pose, fb.combine_part, sample_hermite=fh.sample_hermite)
+                       fb.weighted_pose, fb.combine_part, sample_hermite=fh.sample_hermite,
+                       clip_tables=ff.clip_tables, weighted_clips=ff.weighted_clips)
         _LOADED[concrete] = held
     return held

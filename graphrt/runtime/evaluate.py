@@ -34,6 +34,8 @@ in one state, down to a state body's output op — writes straight into it.
 """
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 
 from ..pose import Pose
@@ -142,6 +144,7 @@ def _evaluate_scope(st: RuntimeState, scope_id: int, rows: np.ndarray, dest: Pos
     weights: list[np.ndarray | None] = [None] * len(ops)
     owned = [False] * len(ops)
     reads, chain = _scope_plan(st, scope_id)
+    fusion = _fusion_plan(st, scope_id)
     for i, op in enumerate(ops):
         sel = need[i]
         if sel is None or sel is False:
@@ -151,6 +154,23 @@ def _evaluate_scope(st: RuntimeState, scope_id: int, rows: np.ndarray, dest: Pos
             if not sel.any():
                 continue
             sub = np.flatnonzero(sel)
+        if fusion is not None and i in fusion.players:
+            # A clip of a fused blend space: its floats and times now, its quaternions
+            # sampled inside the blend space's kernel (`_evaluate_fused`).
+            poses[i], weights[i] = _sample_fused_floats(st, fusion, scope_id, i, rows, sub)
+            continue
+        if fusion is not None and i in fusion.blends:
+            into = dest if dest is not None and sub is None and chain[i] else None
+            if sub is None and into is None:
+                into = _op_buffer(st, (scope_id, i), n)
+            pose, w = _evaluate_fused(st, fusion, scope_id, i, rows, sub, env, poses, weights, facts[i],
+                                      reads_in[i][1], into)
+            owned[i] = True
+            if sub is not None:
+                pose, w = _scatter(st, (scope_id, i), pose, w, sub, n)
+            poses[i], weights[i] = pose, w
+            continue
+        if sub is not None:
             if isinstance(op, PlayerOp):
                 # Sampled straight into the op's full-batch buffer: no gather, no scatter.
                 poses[i], weights[i] = sample_player_rows(st, op.player, rows, sub, (scope_id, i))
@@ -205,6 +225,144 @@ def _scope_plan(st: RuntimeState, scope_id: int) -> tuple[list[int], list[bool]]
             i = op.inputs[0]
         held = cache[scope_id] = (reads, chain)
     return held
+
+
+class _Fusion(NamedTuple):
+    """The blend spaces of a scope that run as one compiled pass over their clips
+    (`graphrt.fast.fused`): `blends` maps such an op to its `ClipTables`, `players` maps
+    each of its inputs (a player op read by nothing else) to (blend op, input position)."""
+
+    blends: dict
+    players: dict
+
+
+def _fusion_plan(st: RuntimeState, scope_id: int) -> _Fusion | None:
+    """The scope's `_Fusion` (cached per scope), or None when none of its ops fuses: the
+    backend has no `weighted_clips`, or no blend space has only clips as inputs whose
+    quaternions are one LINEAR group each (the kernel's case)."""
+    cache = st.__dict__.setdefault("_fusion_plans", {})
+    if scope_id in cache:
+        return cache[scope_id]
+    plan = None
+    kern = st.kernels
+    if kern is not None and kern.weighted_clips is not None and st.graph.layout.num_quats:
+        g = st.graph
+        ops = g.scopes[scope_id].ops
+        reads, _ = _scope_plan(st, scope_id)
+        blends, players = {}, {}
+        for i, op in enumerate(ops):
+            if op.kind != "blendspace" or not all(isinstance(ops[j], PlayerOp) and reads[j] == 1 for j in op.inputs):
+                continue
+            groups = []
+            for j in op.inputs:
+                cp = g.clips[g.players[ops[j].player].clip].clip._plan(st.dtype)
+                if not (cp.quats_whole and len(cp.quat_pack.groups) == 1 and cp.dtype == st.dtype):
+                    break
+                groups.append(cp.quat_pack.groups[0])
+            else:
+                tables = kern.clip_tables(groups, st.dtype)
+                if tables is not None:
+                    blends[i] = tables
+                    players.update({j: (i, k) for k, j in enumerate(op.inputs)})
+        if blends:
+            plan = _Fusion(blends, players)
+    cache[scope_id] = plan
+    return plan
+
+
+def _fused_buffers(st: RuntimeState, key: tuple[int, int], kk: int, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """The (K, n) source times and (K, n, M) sampled floats of a fused blend space's
+    clips: contiguous views of flat buffers kept across frames, like `_buffer`."""
+    buffers = st.__dict__.setdefault("_scatter_buffers", {})
+    m = st.graph.layout.num_floats
+    held = buffers.get(("fused", key))
+    if held is None or held[0].shape[0] < kk * n:
+        cap = max(n, min(st.count, ROOT_CHUNK))
+        held = buffers[("fused", key)] = (np.zeros(kk * cap), np.zeros(kk * cap * m, dtype=st.dtype))
+    return held[0][: kk * n].reshape(kk, n), held[1][: kk * n * m].reshape(kk, n, m)
+
+
+def _sample_fused_floats(st: RuntimeState, fusion: _Fusion, scope_id: int, i: int, rows: np.ndarray,
+                         sub: np.ndarray | None) -> tuple[Pose, np.ndarray]:
+    """Player op `i` of a fused blend space on rows `rows[sub]` (all when None): its clip
+    times go to the blend's time buffer and its floats (rest values, tracks, root-motion
+    deltas — as `sample_player`) to the blend's float block; the pose returned has no
+    quaternion slots (only the blend reads it). Weights as `sample_player(_rows)`."""
+    g = st.graph
+    b, k = fusion.players[i]
+    pid = g.scopes[scope_id].ops[i].player
+    p = g.players[pid]
+    clip = g.clips[p.clip].clip
+    n = rows.shape[0]
+    times, floats = _fused_buffers(st, (scope_id, b), len(g.scopes[scope_id].ops[b].inputs), n)
+    t = clip.wrap_times(_clip_times(st, pid, rows))
+    times[k] = t
+    mine = floats[k]
+    delta = st.p_delta.get(pid)
+    if sub is None:
+        clip._plan(st.dtype).sample_floats(t, mine, st.kernels)
+        if delta is not None:
+            mine[:, g.layout.mover_columns] = delta[rows]
+        w = (~st.p_done[pid, rows]).astype(np.float64) if p.end == "stop" else _ones(st, n)
+    else:
+        mine[sub] = clip._plan(st.dtype).sample_floats(t[sub], None, st.kernels)
+        if delta is not None:
+            mine[sub[:, None], g.layout.mover_columns] = delta[rows[sub]]
+        w = np.zeros(n)
+        w[sub] = (~st.p_done[pid, rows[sub]]) if p.end == "stop" else 1.0
+    return Pose(mine, _NO_QUATS[:n]), w
+
+
+_NO_QUATS = np.zeros((ROOT_CHUNK, 0, 4))
+_NO_QUATS.flags.writeable = False
+
+
+def _evaluate_fused(st: RuntimeState, fusion: _Fusion, scope_id: int, i: int, rows: np.ndarray, sub,
+                    env: Env, poses, weights, facts, nonzero, into: Pose | None) -> tuple[Pose, np.ndarray]:
+    """Fused blend space op `i` on rows `rows[sub]`: `blend.weighted`'s weight rules, then
+    one `weighted_clips` kernel that samples the clips' quaternions itself. Falls back to
+    the per-op path (the players' quaternions sampled, `blend.weighted`) if the kernel
+    declines."""
+    g = st.graph
+    layout = g.layout
+    op = g.scopes[scope_id].ops[i]
+    if not any(poses[j] is not None for j in op.inputs):
+        return _evaluate_op(st, op, rows, sub, env, poses, weights, facts, nonzero, into)
+    m = rows.shape[0] if sub is None else sub.shape[0]
+    kk = len(op.inputs)
+    f = [_sl(x, sub) for x in facts]
+    zero = st.zeros[:m]
+    ws = np.stack([zero if poses[j] is None else weights[j] if sub is None else weights[j][sub]
+                   for j in op.inputs], axis=1)
+    ws *= f[1]
+    e, out_w, dead = blend.normalize_coefficients(np.asarray(f[0], dtype=np.float64).reshape(m, kk), ws)
+    used = [k for k in range(kk) if e[:, k].any()]
+    result = layout.new_pose(m, st.dtype) if into is None else into
+    if not used:
+        blend._rest_rows(layout, result, np.ones(m, dtype=bool))
+        return result, out_w
+    heavy = np.argmax(e, axis=1)
+    times, floats = _fused_buffers(st, (scope_id, i), kk, rows.shape[0])
+    if sub is not None:
+        times, floats = times[:, sub], floats[:, sub]
+    if st.kernels.weighted_clips(layout, fusion.blends[i], times, floats, e.astype(st.dtype), used, heavy,
+                                 result):
+        blend._rest_rows(layout, result, dead)
+        return result, out_w
+    # Declined: sample the clips' quaternions after all and take the per-op path.
+    ins = []
+    for k, j in enumerate(op.inputs):
+        if poses[j] is None:
+            ins.append(None)
+            continue
+        full = layout.new_pose(m, st.dtype)
+        full.floats[...] = floats[k]
+        clip = g.clips[g.players[g.scopes[scope_id].ops[j].player].clip].clip
+        clip._plan(st.dtype).sample_quats(times[k], full.quats, st.kernels)
+        ins.append(full)
+    filler = next(p for p in ins if p is not None)
+    return blend.weighted(layout, [filler if p is None else p for p in ins], ws, f[0], out=result,
+                          kernels=st.kernels)
 
 
 def _value(expr, env: Env):

@@ -1,0 +1,221 @@
+"""A blend space of clips in one compiled pass: sample and weigh without the K poses.
+
+The per-op path samples each of a blend space's K clips into a pose buffer of its own
+(`graphrt.fast.sampling`) and then takes their weighted mean (`graphrt.fast.blend.
+weighted_pose`). For a 3×3 aim grid at N = 10,000 that writes and reads back nine
+full-batch quaternion buffers — far more than the caches hold — so the mean ran slower
+per element than the sampling itself. `weighted_clips` does both in one loop over rows:
+per row it slerps the keys of each clip with a non-zero coefficient into a few hundred
+bytes of scratch and adds them up at once, so only the clips' key tables and the result
+touch memory, and one call replaces K + 1.
+
+It covers the quaternions of clips whose every slot is one LINEAR group (glTF-style
+samplers: the common case); the floats (a few columns, with root-motion deltas and rest
+values) are still sampled per player into one (K, B, M) block and averaged here. The
+arithmetic is the two kernels' own, in their order: each sample is
+`fast.sampling._cm_linear`'s, the mean `fast.blend._weighted_kernel`'s (hemisphere of
+the heaviest input, inputs in index order, normalised sum), so results are those of the
+per-op path bit for bit. The caller keeps the weight rules (`blend.normalize_coefficients`,
+rest rows) as `blend.weighted` does.
+"""
+from __future__ import annotations
+
+import math
+from typing import NamedTuple, Sequence
+
+import numba
+import numpy as np
+
+from ..pose import Pose
+from ..runtime.layout import PoseLayout
+from ._math import JIT, wrap
+from .blend import _columns, _periods, _planes
+from .sampling import _LINEAR, _component_major_tables, _locate, _plan, _sin_cos
+
+__all__ = ["ClipTables", "clip_tables", "weighted_clips"]
+
+
+class ClipTables(NamedTuple):
+    """The LINEAR quaternion tables of K clips, concatenated so one kernel can index any
+    clip: clip k's key times are ``times[t_off[k]:t_off[k+1]]`` and its segments rows
+    ``seg_off[k]:seg_off[k+1]`` of `inv_dt`, `angles`, `inv_sin`, `cot` ((S, g)) and
+    `q0`, `q1` ((S, 4, g), component-major)."""
+
+    times: np.ndarray
+    t_off: np.ndarray
+    inv_dt: np.ndarray
+    seg_off: np.ndarray
+    inv_step: np.ndarray
+    uniform: np.ndarray
+    angles: np.ndarray
+    inv_sin: np.ndarray
+    cot: np.ndarray
+    q0: np.ndarray
+    q1: np.ndarray
+
+
+def clip_tables(groups: Sequence, dtype) -> ClipTables | None:
+    """`ClipTables` of K quaternion groups (each a clip's only group, covering all its
+    slots), or None when one of them is not a LINEAR group of `dtype` with at least two
+    keys, or their widths differ: the per-op path then runs."""
+    dtype = np.dtype(dtype)
+    plans = [_plan(g) for g in groups]
+    if not groups or any(p is None or p.kind != _LINEAR for p in plans):
+        return None
+    width = groups[0].keys.shape[1]
+    if any(g.keys.dtype != dtype or g.keys.shape[1] != width or g.angles is None for g in groups):
+        return None
+    cm = [_component_major_tables(g, _LINEAR) for g in groups]
+    t_off = np.cumsum([0] + [p.times.shape[0] for p in plans]).astype(np.intp)
+    seg_off = np.cumsum([0] + [p.inv_dt.shape[0] for p in plans]).astype(np.intp)
+    return ClipTables(
+        np.concatenate([p.times for p in plans]), t_off,
+        np.concatenate([p.inv_dt for p in plans]), seg_off,
+        np.array([p.inv_step for p in plans], dtype=np.float64), np.array([p.uniform for p in plans]),
+        np.concatenate([g.angles for g in groups]), np.concatenate([g.inv_sin for g in groups]),
+        np.concatenate([g.cot for g in groups]),
+        np.concatenate([c[0] for c in cm]), np.concatenate([c[1] for c in cm]))
+
+
+@numba.njit(inline="always", **JIT)
+def _slerp_keys(c, k, tt, w0, w1, dest):
+    """Clip k of tables `c` at time tt into `dest` (4, g): `_cm_linear`'s arithmetic."""
+    lo, hi = c.t_off[k], c.t_off[k + 1]
+    s0, s1 = c.seg_off[k], c.seg_off[k + 1]
+    i, u = _locate(tt, c.times[lo:hi], c.inv_dt[s0:s1], c.inv_step[k], c.uniform[k])
+    i += s0
+    w0[0] = u
+    uu = w0[0]                     # u in the tables' dtype, as the per-op kernel has it
+    g = dest.shape[1]
+    for j in range(g):
+        s, cs = _sin_cos(uu * c.angles[i, j])
+        w1[j] = c.inv_sin[i, j] * s
+        w0[j] = cs - c.cot[i, j] * s
+    for q in range(4):
+        for j in range(g):
+            dest[q, j] = w0[j] * c.q0[i, q, j] + w1[j] * c.q1[i, q, j]
+
+
+@numba.njit(**JIT)
+def _weighted_clips_kernel(c, times, ff, e, used, heavy, lin, sca, period, inv_period, has_angle, of, oq):
+    """Rows of the blend space: floats from the (K, B, M) block `ff` as
+    `_weighted_kernel` does, quaternions sampled from `c` at `times` (K, B) and summed on
+    the heaviest clip's hemisphere. A dead row (heaviest coefficient 0) gets the
+    additive identity; the caller writes the rest pose there."""
+    rows, m = of.shape
+    g = oq.shape[2]
+    acc = np.empty(m, dtype=of.dtype)
+    qacc = np.empty((4, g), dtype=oq.dtype)
+    qref = np.empty((4, g), dtype=oq.dtype)
+    qk = np.empty((4, g), dtype=oq.dtype)
+    w0 = np.empty(g, dtype=oq.dtype)
+    w1 = np.empty(g, dtype=oq.dtype)
+    zero = e.dtype.type(0.0)
+    one = zero + e.dtype.type(1.0)
+    for r in range(rows):
+        hk = heavy[r]
+        if not e[r, hk] > zero:
+            for i in range(lin.shape[0]):
+                of[r, lin[i]] = 0.0
+            for i in range(sca.shape[0]):
+                of[r, sca[i]] = 1.0
+            for s in range(g):
+                oq[0, r, s] = 1.0
+                oq[1, r, s] = 0.0
+                oq[2, r, s] = 0.0
+                oq[3, r, s] = 0.0
+            continue
+        # -- floats: Σ e·x (linear), Σ e·wrap(x − ref) + ref (with angles), exp Σ e·log x (scale)
+        for j in range(m):
+            acc[j] = zero
+        for u in range(used.shape[0]):
+            k = used[u]
+            ek = e[r, k]
+            if ek == zero:
+                continue
+            if has_angle:
+                for i in range(lin.shape[0]):
+                    j = lin[i]
+                    acc[j] += wrap(ff[k, r, j] - ff[hk, r, j], period[j], inv_period[j]) * ek
+            else:
+                for i in range(lin.shape[0]):
+                    j = lin[i]
+                    acc[j] += ff[k, r, j] * ek
+            for i in range(sca.shape[0]):
+                j = sca[i]
+                v = ff[k, r, j]
+                if v > zero and v != 1.0:
+                    acc[j] += ek * math.log(v)
+        for i in range(lin.shape[0]):
+            j = lin[i]
+            of[r, j] = acc[j] + ff[hk, r, j] if has_angle else acc[j]
+        for i in range(sca.shape[0]):
+            j = sca[i]
+            lg = acc[j]
+            of[r, j] = 1.0 if lg == zero else math.exp(lg)
+        # -- quaternions: each clip slerped into scratch, normalised Σ e·±q
+        if g == 0:
+            continue
+        _slerp_keys(c, hk, times[hk, r], w0, w1, qref)
+        for q in range(4):
+            for s in range(g):
+                qacc[q, s] = zero
+        for u in range(used.shape[0]):
+            k = used[u]
+            ek = e[r, k]
+            if ek == zero:
+                continue
+            if k == hk:
+                src = qref
+            else:
+                _slerp_keys(c, k, times[k, r], w0, w1, qk)
+                src = qk
+            for s in range(g):
+                qw, qx, qy, qz = src[0, s], src[1, s], src[2, s], src[3, s]
+                d = qw * qref[0, s]
+                d += qx * qref[1, s]
+                d += qy * qref[2, s]
+                d += qz * qref[3, s]
+                coef = np.copysign(ek, d)
+                qacc[0, s] += coef * qw
+                qacc[1, s] += coef * qx
+                qacc[2, s] += coef * qy
+                qacc[3, s] += coef * qz
+        for s in range(g):
+            aw, ax, ay, az = qacc[0, s], qacc[1, s], qacc[2, s], qacc[3, s]
+            n2 = aw * aw
+            n2 += ax * ax
+            n2 += ay * ay
+            n2 += az * az
+            empty = n2 == zero
+            inv = np.divide(one, np.sqrt(one if empty else n2))
+            oq[0, r, s] = one if empty else aw * inv
+            oq[1, r, s] = zero if empty else ax * inv
+            oq[2, r, s] = zero if empty else ay * inv
+            oq[3, r, s] = zero if empty else az * inv
+
+
+def weighted_clips(layout: PoseLayout, tables: ClipTables, times: np.ndarray, floats: np.ndarray,
+                   e: np.ndarray, used: Sequence[int], heavy: np.ndarray, out: Pose) -> bool:
+    """The weighted mean of K clips into `out`: floats from `floats` (K, B, M) — each
+    clip's sampled floats — and quaternions sampled from `tables` at `times` (K, B)
+    source times (already wrapped). `e` (B, K) effective coefficients in the pose dtype,
+    `heavy` (B,) the heaviest input per row, `used` the inputs with any non-zero
+    coefficient; clip k is read only on rows where ``e[:, k] > 0``. False (nothing
+    written) for a case it does not handle: the caller samples the players instead."""
+    dtype = out.floats.dtype
+    batch, kk = e.shape
+    if not used or tables.q0.dtype != dtype or out.quats.dtype != dtype or e.dtype != dtype:
+        return False
+    if (floats.shape != (kk, batch, layout.num_floats) or floats.dtype != dtype or times.shape != (kk, batch)
+            or times.dtype != np.float64 or tables.t_off.shape[0] != kk + 1
+            or out.quats.shape[1:] != (tables.q0.shape[2], 4) or out.floats.shape != (batch, layout.num_floats)):
+        return False
+    heavy = np.asarray(heavy)
+    if heavy.shape != (batch,) or heavy.dtype.kind not in "iu":
+        return False
+    lin, sca, has_angle = _columns(layout)
+    period, inv_period = _periods(layout, dtype)
+    _weighted_clips_kernel(tables, times, floats, e, np.asarray(used, dtype=np.intp), heavy, lin, sca, period,
+                           inv_period, has_angle, out.floats, _planes(out.quats))
+    return True
