@@ -40,7 +40,7 @@ def _as_arrays(plan: advance.AdvancePlan) -> advance.AdvancePlan:
             return b
         return dataclasses.replace(b, players=np.arange(b.players.start, b.players.stop))
     return advance.AdvancePlan(arr(plan.block), plan.singles, plan.syncs, plan.machines,
-                               tuple(advance.SyncPlan(sp.unit_rate, arr(sp.block)) for sp in plan.sync_plans))
+                               tuple(dataclasses.replace(sp, block=arr(sp.block)) for sp in plan.sync_plans))
 
 
 def _run(graph, variant: str, count: int = 24, frames: int = 150, seed: int = 3):

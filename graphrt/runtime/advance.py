@@ -43,10 +43,20 @@ class LoopBlock:
 class SyncPlan:
     """A sync group's shortcuts: `unit_rate` when every member plays at the constant
     rate 1 (the group rate is then exactly 1), `block` when every member is a plain
-    looping player (advanced together with their (n, k) member rates)."""
+    looping player (advanced together with their (n, k) member rates), `columns` when
+    the driver is a blendspace whose inputs are the members themselves: the members'
+    weights are then its weight columns (`ALL`: the columns in order), which is what
+    `sync_weights` computes as 1·w. `durations` (k, 1) and `inverse` (k,) = 1 / d as the
+    sync table's `rates` computes them."""
 
     unit_rate: bool
     block: LoopBlock | None
+    columns: slice | np.ndarray | None = None
+    durations: np.ndarray | None = None
+    inverse: np.ndarray | None = None
+
+
+ALL = slice(None)
 
 
 @dataclass(frozen=True, eq=False)
@@ -79,12 +89,20 @@ def _block(pids: list[int], players_, clips) -> LoopBlock:
     return LoopBlock(index, rates, np.array(d).reshape(-1, 1), np.array([1.0 / x for x in d]).reshape(-1, 1))
 
 
-def _sync_plan(grp, players_, clips) -> SyncPlan:
+def _sync_plan(grp, scopes, players_, clips) -> SyncPlan:
     members = [players_[pid] for pid in grp.players]
     unit = all(p.rate.is_const and p.rate.const == 1.0 and p.paused.is_const and not p.paused.const
                for p in members)
     plain = all(_loops_plainly(p, clips[p.clip]) for p in members)
-    return SyncPlan(unit, _block(list(grp.players), players_, clips) if plain else None)
+    columns = None
+    if (grp.driver >= 0 and scopes[grp.scope].ops[grp.driver].kind == "blendspace"
+            and all(len(path) == 1 and path[0][0] == grp.driver for path in grp.paths)):
+        pos = [path[0][1] for path in grp.paths]
+        columns = ALL if pos == list(range(len(scopes[grp.scope].ops[grp.driver].inputs))) else \
+            np.array(pos, dtype=np.intp)
+    d = np.array([float(clips[p.clip].duration) for p in members])
+    return SyncPlan(unit, _block(list(grp.players), players_, clips) if plain else None, columns,
+                    d.reshape(-1, 1), 1.0 / d)
 
 
 def build_advance_plans(scopes, players_, clips, syncs) -> tuple[AdvancePlan, ...]:
@@ -98,7 +116,7 @@ def build_advance_plans(scopes, players_, clips, syncs) -> tuple[AdvancePlan, ..
         block = _block(loop, players_, clips) if loop else None
         singles = tuple(pid for pid in free if pid not in loop)
         plans.append(AdvancePlan(block, singles, tuple(scope.syncs), tuple(scope.machines),
-                                 tuple(_sync_plan(syncs[gid], players_, clips) for gid in scope.syncs)))
+                                 tuple(_sync_plan(syncs[gid], scopes, players_, clips) for gid in scope.syncs)))
     return tuple(plans)
 
 
@@ -158,21 +176,24 @@ def advance_machine(st: RuntimeState, mid: int, rows: np.ndarray, start: np.ndar
         if src[0] >= 0 and (cur.shape[0] == 1 or (src == src[0]).all()):
             advance_scope(st, mach.states[int(src[0])].body, rows, start, np.ones(rows.shape[0], dtype=bool))
             return
-        if cur.shape[0] == 1 or not (src >= 0).any():
+        if cur.shape[0] == 1:
             return
-        for s in np.unique(src[src >= 0]):
+    else:
+        for s in distinct(cur):
+            sel = cur == s
+            advance_scope(st, mach.states[s].body, rows[sel], start[sel], passive[sel])
+    fading = src >= 0
+    if np.count_nonzero(fading):
+        for s in distinct(src[fading]):
             sel = src == s
-            advance_scope(st, mach.states[int(s)].body, rows[sel], start[sel],
-                          np.ones(int(sel.sum()), dtype=bool))
-        return
-    for s in np.unique(cur):
-        sel = cur == s
-        advance_scope(st, mach.states[int(s)].body, rows[sel], start[sel], passive[sel])
-    if (src >= 0).any():
-        for s in np.unique(src[src >= 0]):
-            sel = src == s
-            advance_scope(st, mach.states[int(s)].body, rows[sel], start[sel],
-                          np.ones(int(sel.sum()), dtype=bool))
+            advance_scope(st, mach.states[s].body, rows[sel], start[sel],
+                          np.ones(np.count_nonzero(sel), dtype=bool))
+
+
+def distinct(states: np.ndarray) -> list[int]:
+    """The distinct values of a non-negative int array, ascending (np.unique's order at
+    a quarter of its cost for a handful of states)."""
+    return np.bincount(states).nonzero()[0].tolist()
 
 
 def _advance_player(st: RuntimeState, pid: int, rows: np.ndarray, start: np.ndarray,
@@ -212,9 +233,21 @@ def _advance_sync(st: RuntimeState, gid: int, rows: np.ndarray, start: np.ndarra
     g = st.graph
     grp = g.syncs[gid]
     n = rows.shape[0]
-    w = sync_weights(st, gid, env, n)
+    if plan is not None and plan.columns is not None:
+        w = blendspace_weights(g.scopes[grp.scope].ops[grp.driver], env, n)
+        if plan.columns is not ALL:
+            w = w[:, plan.columns]
+    else:
+        w = sync_weights(st, gid, env, n)
     total = w.sum(axis=1)
     if plan is not None and plan.unit_rate:
+        if plan.block is not None and plan.inverse is not None and (total > 0).all():
+            # The common case in fewer numpy calls, the same operations: weights are ≥ 0
+            # and every row weighs something, so the table's normalisation is w / total
+            # and the member rates are dᵢ·(ŵ @ 1/d) (rate 1).
+            pr = (w / total[:, None]) @ plan.inverse
+            _advance_block(st, plan.block, rows, start, plan.durations * pr)
+            return
         rate = 1.0      # Σ wᵢ·1 / Σ wᵢ is exactly 1, and 1 where every weight is 0
     else:
         rates = np.stack([_player_rate(g.players[pid], env, n) for pid in grp.players], axis=1)
@@ -284,7 +317,11 @@ def input_coefficients(op, env: Env, n: int) -> list[np.ndarray]:
 
 def blendspace_weights(op: BlendspaceOp, env: Env, n: int) -> np.ndarray:
     """(n, samples) weights of a blendspace at its axes' values."""
-    coords = np.stack([values(a, env, n) for a in op.axes], axis=1)
+    if len(op.axes) == 1:      # (n, 1) without np.stack's cost (3 µs); the space only reads it
+        return op.space.weights(values(op.axes[0], env, n)[:, None])
+    coords = np.empty((n, len(op.axes)))
+    for d, a in enumerate(op.axes):
+        coords[:, d] = values(a, env, n)
     return op.space.weights(coords)
 
 

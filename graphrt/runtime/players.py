@@ -171,15 +171,19 @@ def _vec(x, batch: int, dtype=np.float64) -> np.ndarray:
 def loop_phase(raw: np.ndarray, d, inv_d) -> tuple[np.ndarray, np.ndarray]:
     """(whole periods n, phase in [0, d)) of an unrolled looping time `raw`: n = ⌊raw/d⌋
     through `inv_d` = 1/d, then two branch-free corrections, because rounding can leave
-    the phase a hair below 0 or on d (1/d may misplace n by one)."""
+    the phase a hair below 0 or on d (1/d may misplace n by one). A correction no element
+    needs is skipped: adding 0·d leaves every phase as it is (raw − n·d is never −0), and
+    a count costs a fifth of the three calls it saves."""
     n = np.floor(raw * inv_d)
     phase = raw - n * d
     under = phase < 0.0
-    n -= under
-    phase += under * d
+    if np.count_nonzero(under):
+        n -= under
+        phase += under * d
     over = phase >= d
-    n += over
-    phase -= over * d
+    if np.count_nonzero(over):
+        n += over
+        phase -= over * d
     return n, phase
 
 
