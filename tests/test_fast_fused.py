@@ -38,20 +38,24 @@ def new_pose(layout: PoseLayout, batch: int, width: int, dtype) -> Pose:
                 np.zeros((4, batch, width), dtype).transpose(1, 2, 0))
 
 
-def random_floats(layout: PoseLayout, kk: int, batch: int, rng, dtype) -> np.ndarray:
-    """(K, B, M) floats by kind: the angle and scale rules of the mean are exercised."""
-    return np.stack([random_pose(layout, batch, rng, dtype).floats for _ in range(kk)])
-
-
-def per_op(layout: PoseLayout, groups, times, floats, e, used, heavy, dtype):
-    """The unfused result: each clip sampled into a component-major pose, then the mean."""
+def per_op(layout: PoseLayout, groups, times, rest, e, used, heavy, dtype, clips=None, delta=None):
+    """The unfused result: each clip sampled into a component-major pose (`clips`: real
+    clips through `Clip.evaluate` with the numba kernels, plus root-motion `delta`; else
+    quaternion `groups` over `rest` floats), then `weighted_pose`."""
     kk, batch = times.shape
     width = groups[0].width
     poses = []
     for k, group in enumerate(groups):
         pose = new_pose(layout, batch, width, dtype)
-        pose.floats[...] = floats[k]
-        assert FS.sample_quat_group(group, times[k], pose.quats)
+        if clips is not None:
+            clips[k].evaluate(times[k], dtype=dtype, out=pose, kernels=backend.kernels_for("numba"))
+            if delta is not None:
+                pose.floats[:, layout.mover_columns] = delta[k]
+        else:
+            pose.floats[...] = rest[k]
+            assert FS.sample_quat_group(group, times[k], pose.quats)
+            if delta is not None and delta[k].any():
+                pose.floats[:, layout.mover_columns] = delta[k]
         poses.append(pose)
     out = new_pose(layout, batch, width, dtype)
     assert FB.weighted_pose(layout, poses, e, used, heavy, out)
@@ -71,60 +75,85 @@ def random_coefficients(rng, batch: int, kk: int, dtype, live: int) -> tuple[np.
     return e.astype(dtype), used, np.argmax(e, axis=1)
 
 
+def quats_only(groups, layout: PoseLayout, rng, dtype):
+    """`clip_tables` of quaternion groups whose clips sample no floats (random rest values)."""
+    rest = [random_pose(layout, 1, rng, dtype).floats[0].astype(np.float64) for _ in groups]
+    tables = FF.clip_tables(groups, dtype, [(r, []) for r in rest])
+    return tables, np.stack(rest).astype(dtype)
+
+
+def no_delta(kk: int, batch: int) -> tuple[np.ndarray, np.ndarray]:
+    return np.zeros((kk, batch, 6)), np.zeros(kk, dtype=bool)
+
+
 @pytest.fixture(scope="module")
 def crowd_path(tmp_path_factory):
     from graphrt.bench.reference import write_reference_graph
     return write_reference_graph(tmp_path_factory.mktemp("crowd"))
 
 
-def crowd_groups(path, dtype):
-    """The crowd graph's layout and the quaternion groups of its nine aim clips."""
-    g = graphrt.load(path, dtype=dtype)
-    names = [f"aim_{a}{b}" for a in range(3) for b in range(3)]
-    clips = {c.name: c.clip for c in g.clips}
-    return g.layout, [clips[n]._plan(np.dtype(dtype)).quat_pack.groups[0] for n in names]
+def fused_blends(path, dtype):
+    """The crowd on numba: its layout and every fused blend space's (`_FusedBlend`, clips)."""
+    g = graphrt.load(path, dtype=np.dtype(dtype), backend="numba")
+    crowd = g.instantiate(4)
+    out = []
+    for sid in range(len(g.scopes)):
+        plan = EV._fusion_plan(crowd._st, sid)
+        if plan is not None:
+            for fb in plan.blends.values():
+                out.append((fb, [g.clips[g.players[int(p)].clip].clip for p in fb.players]))
+    return g.layout, out
 
 
 @pytest.mark.parametrize("dtype", DTYPES)
-def test_fused_equals_per_op_on_the_aim_grid(crowd_path, dtype):
-    layout, groups = crowd_groups(crowd_path, dtype)
+def test_fused_equals_per_op_on_the_crowd(crowd_path, dtype):
+    """The gait (root motion, synced) and the 3×3 aim grid, with the tables the runtime
+    builds: bit for bit the per-op result (each clip through `Clip.evaluate`)."""
+    layout, blends = fused_blends(crowd_path, dtype)
+    assert sorted(len(fb.players) for fb, _ in blends) == [3, 9]
     rng = np.random.default_rng(3)
-    batch, kk = 300, len(groups)
-    tables = FF.clip_tables(groups, dtype)
-    assert tables is not None and tables.q0.shape[1:] == (4, layout.num_quats)
-    times = np.stack([probe_times(np.asarray(g.segments.times), rng, batch)[:batch] for g in groups])
-    floats = random_floats(layout, kk, batch, rng, dtype)
-    e, used, heavy = random_coefficients(rng, batch, kk, dtype, live=4)
-    out = layout.new_pose(batch, dtype)
-    assert FF.weighted_clips(layout, tables, times, floats, e, used, heavy, out)
-    want = per_op(layout, groups, times, floats, e, used, heavy, dtype)
-    # The same arithmetic in the same order: bit for bit.
-    np.testing.assert_array_equal(out.floats, want.floats)
-    np.testing.assert_array_equal(out.quats, want.quats)
-    dead = ~(e > 0).any(axis=1)
-    assert dead.any()
-    np.testing.assert_array_equal(out.quats[dead][..., 0], 1.0)
+    batch = 300
+    for fb, clips in blends:
+        kk = len(clips)
+        groups = [c._plan(np.dtype(dtype)).quat_pack.groups[0] for c in clips]
+        times = np.stack([probe_times(np.array([c.start, c.end]), rng, batch)[:batch] for c in clips])
+        times = np.stack([c.wrap_times(np.clip(t, -10.0, 10.0)) for c, t in zip(clips, times)])  # source times
+        delta = rng.normal(size=(kk, batch, 6)) * fb.has_delta[:, None, None]
+        e, used, heavy = random_coefficients(rng, batch, kk, dtype, live=4 if kk == 9 else 2)
+        out = layout.new_pose(batch, dtype)
+        assert FF.weighted_clips(layout, fb.tables, times, delta, fb.has_delta, e, used, heavy, out)
+        want = per_op(layout, groups, times, None, e, used, heavy, dtype, clips=clips,
+                      delta=delta if fb.has_delta.any() else None)
+        # The same arithmetic in the same order: bit for bit.
+        np.testing.assert_array_equal(out.floats, want.floats)
+        np.testing.assert_array_equal(out.quats, want.quats)
+        dead = ~(e > 0).any(axis=1)
+        assert dead.any()
+        np.testing.assert_array_equal(out.quats[dead][..., 0], 1.0)
 
 
 @pytest.mark.parametrize("dtype", DTYPES)
 @pytest.mark.parametrize("kind", ["uniform", "irregular"])
 def test_fused_equals_per_op_on_random_tracks(dtype, kind):
     """Clips of different key counts and spacings (uniform search and binary search),
-    times before, at and after the keys, equal and antipodal keys."""
+    times before, at and after the keys, equal and antipodal keys; floats by kind."""
     rng = np.random.default_rng(11)
     width = 5
     layout = mixed_layout()
     groups = [QuatPack.build(quat_tracks(key_times(kind, k, rng), I.LINEAR, width, rng), dtype=dtype).groups[0]
               for k in (2, 5, 31)]
-    tables = FF.clip_tables(groups, dtype)
+    tables, rest = quats_only(groups, layout, rng, dtype)
     batch = 120
     times = np.stack([probe_times(np.asarray(g.segments.times), rng, batch)[:batch] for g in groups])
-    floats = random_floats(layout, 3, batch, rng, dtype)
     e, used, heavy = random_coefficients(rng, batch, 3, dtype, live=2)
     out = new_pose(layout, batch, width, dtype)
-    assert FF.weighted_clips(layout, tables, times, floats, e, used, heavy, out)
-    want = per_op(layout, groups, times, floats, e, used, heavy, dtype)
+    delta, has_delta = no_delta(3, batch)
+    delta[1] = rng.normal(size=(batch, 6))          # a root-motion clip: its mover columns
+    has_delta[1] = True
+    assert FF.weighted_clips(layout, tables, times, delta, has_delta, e, used, heavy, out)
+    want = per_op(layout, groups, times, rest, e, used, heavy, dtype, delta=delta)
     np.testing.assert_array_equal(out.floats, want.floats)
+    assert np.abs(out.floats[:, layout.mover_columns]).max() > 0.1
     np.testing.assert_array_equal(out.quats, want.quats)
 
 
@@ -140,14 +169,13 @@ def test_fused_on_a_real_clip(dtype):
     rng = np.random.default_rng(5)
     batch = 200
     groups = [group] * 3
-    tables = FF.clip_tables(groups, dtype)
+    tables, rest = quats_only(groups, layout, rng, dtype)
     span = np.asarray(group.segments.times)
     times = rng.uniform(span[0], span[-1], size=(3, batch))
-    floats = random_floats(layout, 3, batch, rng, dtype)
     e, used, heavy = random_coefficients(rng, batch, 3, dtype, live=2)
     out = new_pose(layout, batch, group.width, dtype)
-    assert FF.weighted_clips(layout, tables, times, floats, e, used, heavy, out)
-    want = per_op(layout, groups, times, floats, e, used, heavy, dtype)
+    assert FF.weighted_clips(layout, tables, times, *no_delta(3, batch), e, used, heavy, out)
+    want = per_op(layout, groups, times, rest, e, used, heavy, dtype)
     np.testing.assert_array_equal(out.quats, want.quats)
     assert np.abs(np.linalg.norm(out.quats[(e > 0).any(axis=1)], axis=-1) - 1).max() < 1e-5
 
@@ -164,25 +192,37 @@ def test_clip_tables_decline_what_the_kernel_does_not_cover():
     for groups in ([linear, step], [cubic], [linear, narrow], [one_key], []):
         assert FF.clip_tables(groups, np.float64) is None
     assert FF.clip_tables([linear], np.float32) is None          # tables are float64
+    # Floats: only a LINEAR group (or none) over the rest values.
+    from graphrt.sampling import FloatPack
+    from test_fast_sampling import float_tracks
+    rest = np.zeros(4)
+    f_step = FloatPack.build(float_tracks(times, I.STEP, 2, rng)).groups[0]
+    f_linear = FloatPack.build(float_tracks(times, I.LINEAR, 2, rng)).groups[0]
+    cols = np.array([0, 2])
+    f_const = FloatPack.build(float_tracks(times[:1], I.LINEAR, 2, rng)).groups[0]
+    assert FF.clip_tables([linear], np.float64, [(rest, [(f_linear, cols), (f_const, cols + 1)])]) is not None
+    assert FF.clip_tables([linear], np.float64, [(rest, [(f_step, cols)])]) is None
+    assert FF.clip_tables([linear, linear], np.float64, [(rest, []), (np.zeros(3), [])]) is None
 
 
 def test_weighted_clips_declines_bad_arguments():
     layout = mixed_layout()
     rng = np.random.default_rng(1)
     group = QuatPack.build(quat_tracks(key_times("uniform", 6, rng), I.LINEAR, layout.num_quats, rng)).groups[0]
-    tables = FF.clip_tables([group, group], np.float64)
+    tables, _ = quats_only([group, group], layout, rng, np.float64)
     batch = 4
     times = np.zeros((2, batch))
-    floats = np.zeros((2, batch, layout.num_floats))
+    delta, has_delta = no_delta(2, batch)
     e, used, heavy = random_coefficients(rng, batch, 2, np.float64, live=1)
     out = layout.new_pose(batch, np.float64)
     out.quats[...] = 7.0
-    bad = [dict(e=e.astype(np.float32)), dict(times=times[:1]), dict(floats=floats[:, :2]),
-           dict(heavy=heavy.astype(float)), dict(used=[]), dict(times=times.astype(np.float32))]
+    bad = [dict(e=e.astype(np.float32)), dict(times=times[:1]), dict(delta=delta[:, :, :3]),
+           dict(heavy=heavy.astype(float)), dict(used=[]), dict(times=times.astype(np.float32)),
+           dict(has_delta=has_delta[:1])]
     for change in bad:
-        args = dict(times=times, floats=floats, e=e, used=used, heavy=heavy) | change
-        assert FF.weighted_clips(layout, tables, args["times"], args["floats"], args["e"], args["used"],
-                                 args["heavy"], out) is False
+        a = dict(times=times, delta=delta, has_delta=has_delta, e=e, used=used, heavy=heavy) | change
+        assert FF.weighted_clips(layout, tables, a["times"], a["delta"], a["has_delta"], a["e"], a["used"],
+                                 a["heavy"], out) is False
         assert np.all(out.quats == 7.0)
 
 
@@ -202,6 +242,49 @@ def test_the_crowd_fuses_its_gait_and_aim(crowd_path):
     # numpy has no fused kernel: the reference path runs there.
     ref = graphrt.load(crowd_path, backend="numpy").instantiate(4)
     assert all(EV._fusion_plan(ref._st, sid) is None for sid in range(len(g.scopes)))
+
+
+def root_motion_crowd(crowd_path):
+    """The crowd with walk and run extracting root motion (constant and LINEAR float
+    groups, mover deltas) and the mover following it."""
+    from graphrt.bench.reference import reference_document
+    doc = reference_document()
+    for gait in ("walk", "run"):
+        head = f"{gait}: {{source: crowd.gltf, animation: {gait}, "
+        start = doc.index(head)
+        end = doc.index("}}", start) + 1
+        doc = doc[:end] + ", root_motion: extract" + doc[end:]
+    doc = doc.replace("mover:\n", "mover:\n  root_motion: true\n", 1)
+    path = crowd_path.parent / "root_motion.yaml"
+    path.write_text(doc)
+    return path
+
+
+@pytest.mark.parametrize("dtype", DTYPES)
+def test_root_motion_gait_fuses_and_matches_numpy(crowd_path, dtype):
+    from graphrt.bench.workload import CrowdHost, Workload
+    path = root_motion_crowd(crowd_path)
+    frames = {}
+    for name in ("numpy", "numba"):
+        g = graphrt.load(path, dtype=np.dtype(dtype), backend=name)
+        crowd = g.instantiate(40)
+        host = CrowdHost(crowd, Workload.build(40, 120, seed=6))
+        out = []
+        for k in range(120):
+            host.apply(k)
+            f = crowd.update(1 / 60)
+            out.append((f.pose.floats, f.pose.quats, f.mover))
+        frames[name] = out
+        if name == "numba":
+            plans = [EV._fusion_plan(crowd._st, sid) for sid in range(len(g.scopes))]
+            deltas = [fb.has_delta.tolist() for p in plans if p for fb in p.blends.values()]
+            assert [False, True, True] in deltas, deltas       # idle, walk, run
+    tol = 1e-12 if np.dtype(dtype) == np.float64 else 4e-6
+    for (f0, q0, m0), (f1, q1, m1) in zip(frames["numpy"], frames["numba"]):
+        np.testing.assert_allclose(f1, f0, rtol=tol, atol=tol)
+        np.testing.assert_allclose(q1, q0, rtol=0, atol=tol)
+        np.testing.assert_allclose(m1, m0, rtol=tol, atol=tol)
+    assert np.abs(frames["numba"][-1][2][:, :3, 3]).max() > 0.1, "the crowd moved"
 
 
 @pytest.mark.parametrize("dtype", DTYPES)

@@ -9,14 +9,15 @@ per row it slerps the keys of each clip with a non-zero coefficient into a few h
 bytes of scratch and adds them up at once, so only the clips' key tables and the result
 touch memory, and one call replaces K + 1.
 
-It covers the quaternions of clips whose every slot is one LINEAR group (glTF-style
-samplers: the common case); the floats (a few columns, with root-motion deltas and rest
-values) are still sampled per player into one (K, B, M) block and averaged here. The
-arithmetic is the two kernels' own, in their order: each sample is
-`fast.sampling._cm_linear`'s, the mean `fast.blend._weighted_kernel`'s (hemisphere of
-the heaviest input, inputs in index order, normalised sum), so results are those of the
-per-op path bit for bit. The caller keeps the weight rules (`blend.normalize_coefficients`,
-rest rows) as `blend.weighted` does.
+It covers clips whose quaternion slots are all one LINEAR group (glTF-style samplers:
+the common case) and whose floats are rest values plus at most one LINEAR group, with
+the root-motion deltas of the update in the mover columns (as `sample_player` writes
+them). The arithmetic is the per-op kernels' own, in their order: each sample is
+`fast.sampling._cm_linear`'s / `_floats_linear`'s, the mean
+`fast.blend._weighted_kernel`'s (hemisphere of the heaviest input, inputs in index
+order, normalised sum), so results are those of the per-op path bit for bit. The caller
+keeps the weight rules (`blend.normalize_coefficients`, rest rows) as `blend.weighted`
+does.
 """
 from __future__ import annotations
 
@@ -30,7 +31,7 @@ from ..pose import Pose
 from ..runtime.layout import PoseLayout
 from ._math import JIT, wrap
 from .blend import _columns, _periods, _planes
-from .sampling import _LINEAR, _component_major_tables, _locate, _plan, _sin_cos
+from .sampling import _CONSTANT, _LINEAR, _component_major_tables, _locate, _plan, _sin_cos
 
 __all__ = ["ClipTables", "clip_tables", "weighted_clips"]
 
@@ -52,12 +53,43 @@ class ClipTables(NamedTuple):
     cot: np.ndarray
     q0: np.ndarray
     q1: np.ndarray
+    #: floats: each clip's (M,) rest values and its sampled float groups — clip k has
+    #: groups ``f_goff[k]:f_goff[k+1]``; group G has key times ``f_times[f_toff[G]:
+    #: f_toff[G+1]]`` (segments ``f_soff``), layout columns ``f_cols[f_coff[G]:f_coff[G+1]]``
+    #: and, from ``f_tab_off[G]``, its flat (S, 2, g) LINEAR table or (constant, one key)
+    #: its g values
+    rest: np.ndarray
+    f_goff: np.ndarray
+    f_const: np.ndarray
+    f_times: np.ndarray
+    f_toff: np.ndarray
+    f_inv_dt: np.ndarray
+    f_soff: np.ndarray
+    f_inv_step: np.ndarray
+    f_uniform: np.ndarray
+    f_cols: np.ndarray
+    f_coff: np.ndarray
+    f_tab: np.ndarray
+    f_tab_off: np.ndarray
 
 
-def clip_tables(groups: Sequence, dtype) -> ClipTables | None:
-    """`ClipTables` of K quaternion groups (each a clip's only group, covering all its
-    slots), or None when one of them is not a LINEAR group of `dtype` with at least two
-    keys, or their widths differ: the per-op path then runs."""
+def _segment_arrays(plans) -> tuple[np.ndarray, ...]:
+    """Concatenated key times and segment reciprocals of the groups' plans, with offsets."""
+    t_off = np.cumsum([0] + [p.times.shape[0] for p in plans]).astype(np.intp)
+    s_off = np.cumsum([0] + [p.inv_dt.shape[0] for p in plans]).astype(np.intp)
+    times = np.concatenate([p.times for p in plans]) if plans else np.zeros(0)
+    inv_dt = np.concatenate([p.inv_dt for p in plans]) if plans else np.zeros(0)
+    return (times, t_off, inv_dt, s_off, np.array([p.inv_step for p in plans], dtype=np.float64),
+            np.array([p.uniform for p in plans], dtype=np.bool_))
+
+
+def clip_tables(groups: Sequence, dtype, floats: Sequence | None = None) -> ClipTables | None:
+    """`ClipTables` of K clips: `groups` their quaternion groups (each a clip's only one,
+    covering all its slots), `floats` per clip ``(rest (M,), [(float group, layout
+    columns), ...])`` — its rest values and its sampled float groups (None: no floats,
+    M = 0). None when a clip is not a case of the kernel (a quaternion group not LINEAR
+    with two keys or more, a float group neither LINEAR nor constant, tables not in
+    `dtype`, widths that differ): the per-op path runs."""
     dtype = np.dtype(dtype)
     plans = [_plan(g) for g in groups]
     if not groups or any(p is None or p.kind != _LINEAR for p in plans):
@@ -65,16 +97,59 @@ def clip_tables(groups: Sequence, dtype) -> ClipTables | None:
     width = groups[0].keys.shape[1]
     if any(g.keys.dtype != dtype or g.keys.shape[1] != width or g.angles is None for g in groups):
         return None
+    if floats is None:
+        floats = [(np.zeros(0), [])] * len(groups)
+    m = floats[0][0].shape[0]
+    if len(floats) != len(groups) or any(f[0].shape != (m,) for f in floats):
+        return None
+    f_groups = [fg for _, fgs in floats for fg in fgs]
+    f_plans = [_plan(g) for g, _ in f_groups]
+    for p, (g, _) in zip(f_plans, f_groups):
+        if p is None or g.keys.dtype != dtype or not (p.kind == _CONSTANT or (p.kind == _LINEAR and g.table is not None)):
+            return None
+    const = [p.kind == _CONSTANT for p in f_plans]
+    tabs = [np.ascontiguousarray(g.keys[0] if c else g.table, dtype=dtype).reshape(-1)
+            for (g, _), c in zip(f_groups, const)]
+    cols = [np.asarray(c, dtype=np.intp).reshape(-1) for _, c in f_groups]
+    offsets = lambda xs: np.cumsum([0] + [x.shape[0] for x in xs]).astype(np.intp)   # noqa: E731
     cm = [_component_major_tables(g, _LINEAR) for g in groups]
-    t_off = np.cumsum([0] + [p.times.shape[0] for p in plans]).astype(np.intp)
-    seg_off = np.cumsum([0] + [p.inv_dt.shape[0] for p in plans]).astype(np.intp)
     return ClipTables(
-        np.concatenate([p.times for p in plans]), t_off,
-        np.concatenate([p.inv_dt for p in plans]), seg_off,
-        np.array([p.inv_step for p in plans], dtype=np.float64), np.array([p.uniform for p in plans]),
+        *_segment_arrays(plans),
         np.concatenate([g.angles for g in groups]), np.concatenate([g.inv_sin for g in groups]),
         np.concatenate([g.cot for g in groups]),
-        np.concatenate([c[0] for c in cm]), np.concatenate([c[1] for c in cm]))
+        np.concatenate([c[0] for c in cm]), np.concatenate([c[1] for c in cm]),
+        np.ascontiguousarray(np.stack([f[0] for f in floats]), dtype=dtype).reshape(len(groups), m),
+        np.cumsum([0] + [len(fgs) for _, fgs in floats]).astype(np.intp), np.array(const, dtype=np.bool_),
+        *_segment_arrays(f_plans),
+        np.concatenate(cols) if cols else np.zeros(0, dtype=np.intp), offsets(cols),
+        np.concatenate(tabs) if tabs else np.zeros(0, dtype=dtype), offsets(tabs))
+
+
+@numba.njit(inline="always", **JIT)
+def _clip_floats(c, k, tt, delta, has_delta, mover, r, h, dest):
+    """Clip k's floats at time tt into `dest` (M,): rest values, each float group
+    (`_floats_constant` / `_floats_linear`'s arithmetic), the root-motion delta of row r."""
+    for j in range(dest.shape[0]):
+        dest[j] = c.rest[k, j]
+    for gi in range(c.f_goff[k], c.f_goff[k + 1]):
+        c0 = c.f_coff[gi]
+        g = c.f_coff[gi + 1] - c0
+        base = c.f_tab_off[gi]
+        if c.f_const[gi]:
+            for j in range(g):
+                dest[c.f_cols[c0 + j]] = c.f_tab[base + j]
+            continue
+        lo, hi = c.f_toff[gi], c.f_toff[gi + 1]
+        s0, s1 = c.f_soff[gi], c.f_soff[gi + 1]
+        i, u = _locate(tt, c.f_times[lo:hi], c.f_inv_dt[s0:s1], c.f_inv_step[gi], c.f_uniform[gi])
+        h[0] = u
+        uu = h[0]                  # u in the table dtype, as the per-op kernel has it
+        base += i * 2 * g
+        for j in range(g):
+            dest[c.f_cols[c0 + j]] = c.f_tab[base + g + j] * uu + c.f_tab[base + j]
+    if has_delta[k]:
+        for j in range(mover.shape[0]):
+            dest[mover[j]] = delta[k, r, j]
 
 
 @numba.njit(inline="always", **JIT)
@@ -97,14 +172,19 @@ def _slerp_keys(c, k, tt, w0, w1, dest):
 
 
 @numba.njit(**JIT)
-def _weighted_clips_kernel(c, times, ff, e, used, heavy, lin, sca, period, inv_period, has_angle, of, oq):
-    """Rows of the blend space: floats from the (K, B, M) block `ff` as
-    `_weighted_kernel` does, quaternions sampled from `c` at `times` (K, B) and summed on
-    the heaviest clip's hemisphere. A dead row (heaviest coefficient 0) gets the
-    additive identity; the caller writes the rest pose there."""
+def _weighted_clips_kernel(c, times, delta, has_delta, mover, e, used, heavy, lin, sca, period, inv_period,
+                           has_angle, of, oq):
+    """Rows of the blend space: each clip sampled from `c` at `times` (K, B) into
+    scratch — floats with the mover columns' `delta` (K, B, 6) where `has_delta` — and
+    summed as `_weighted_kernel` does (quaternions on the heaviest clip's hemisphere). A
+    dead row (heaviest coefficient 0) gets the additive identity; the caller writes the
+    rest pose there."""
     rows, m = of.shape
     g = oq.shape[2]
     acc = np.empty(m, dtype=of.dtype)
+    fref = np.empty(m, dtype=of.dtype)
+    fk = np.empty(m, dtype=of.dtype)
+    h = np.empty(1, dtype=of.dtype)
     qacc = np.empty((4, g), dtype=oq.dtype)
     qref = np.empty((4, g), dtype=oq.dtype)
     qk = np.empty((4, g), dtype=oq.dtype)
@@ -126,6 +206,7 @@ def _weighted_clips_kernel(c, times, ff, e, used, heavy, lin, sca, period, inv_p
                 oq[3, r, s] = 0.0
             continue
         # -- floats: Σ e·x (linear), Σ e·wrap(x − ref) + ref (with angles), exp Σ e·log x (scale)
+        _clip_floats(c, hk, times[hk, r], delta, has_delta, mover, r, h, fref)
         for j in range(m):
             acc[j] = zero
         for u in range(used.shape[0]):
@@ -133,22 +214,27 @@ def _weighted_clips_kernel(c, times, ff, e, used, heavy, lin, sca, period, inv_p
             ek = e[r, k]
             if ek == zero:
                 continue
+            if k == hk:
+                x = fref
+            else:
+                _clip_floats(c, k, times[k, r], delta, has_delta, mover, r, h, fk)
+                x = fk
             if has_angle:
                 for i in range(lin.shape[0]):
                     j = lin[i]
-                    acc[j] += wrap(ff[k, r, j] - ff[hk, r, j], period[j], inv_period[j]) * ek
+                    acc[j] += wrap(x[j] - fref[j], period[j], inv_period[j]) * ek
             else:
                 for i in range(lin.shape[0]):
                     j = lin[i]
-                    acc[j] += ff[k, r, j] * ek
+                    acc[j] += x[j] * ek
             for i in range(sca.shape[0]):
                 j = sca[i]
-                v = ff[k, r, j]
+                v = x[j]
                 if v > zero and v != 1.0:
                     acc[j] += ek * math.log(v)
         for i in range(lin.shape[0]):
             j = lin[i]
-            of[r, j] = acc[j] + ff[hk, r, j] if has_angle else acc[j]
+            of[r, j] = acc[j] + fref[j] if has_angle else acc[j]
         for i in range(sca.shape[0]):
             j = sca[i]
             lg = acc[j]
@@ -195,27 +281,32 @@ def _weighted_clips_kernel(c, times, ff, e, used, heavy, lin, sca, period, inv_p
             oq[3, r, s] = zero if empty else az * inv
 
 
-def weighted_clips(layout: PoseLayout, tables: ClipTables, times: np.ndarray, floats: np.ndarray,
-                   e: np.ndarray, used: Sequence[int], heavy: np.ndarray, out: Pose) -> bool:
-    """The weighted mean of K clips into `out`: floats from `floats` (K, B, M) — each
-    clip's sampled floats — and quaternions sampled from `tables` at `times` (K, B)
-    source times (already wrapped). `e` (B, K) effective coefficients in the pose dtype,
-    `heavy` (B,) the heaviest input per row, `used` the inputs with any non-zero
-    coefficient; clip k is read only on rows where ``e[:, k] > 0``. False (nothing
-    written) for a case it does not handle: the caller samples the players instead."""
+def weighted_clips(layout: PoseLayout, tables: ClipTables, times: np.ndarray, delta: np.ndarray,
+                   has_delta: np.ndarray, e: np.ndarray, used: Sequence[int], heavy: np.ndarray, out: Pose) -> bool:
+    """The weighted mean of K clips sampled from `tables` at `times` (K, B) source times
+    (already wrapped) into `out`; `delta` (K, B, 6) float64 the root-motion change that
+    goes to the layout's mover columns of the clips flagged in `has_delta` (K,). `e`
+    (B, K) effective coefficients in the pose dtype, `heavy` (B,) the heaviest input per
+    row, `used` the inputs with any non-zero coefficient; clip k is read only on rows
+    where ``e[:, k] > 0``. False (nothing written) for a case it does not handle: the
+    caller samples the players instead."""
     dtype = out.floats.dtype
     batch, kk = e.shape
     if not used or tables.q0.dtype != dtype or out.quats.dtype != dtype or e.dtype != dtype:
         return False
-    if (floats.shape != (kk, batch, layout.num_floats) or floats.dtype != dtype or times.shape != (kk, batch)
-            or times.dtype != np.float64 or tables.t_off.shape[0] != kk + 1
-            or out.quats.shape[1:] != (tables.q0.shape[2], 4) or out.floats.shape != (batch, layout.num_floats)):
+    mover = layout.mover_columns
+    if (times.shape != (kk, batch) or times.dtype != np.float64 or tables.t_off.shape[0] != kk + 1
+            or tables.rest.shape != (kk, layout.num_floats) or tables.rest.dtype != dtype
+            or out.quats.shape[1:] != (tables.q0.shape[2], 4) or out.floats.shape != (batch, layout.num_floats)
+            or delta.shape != (kk, batch, mover.shape[0]) or delta.dtype != np.float64
+            or has_delta.shape != (kk,) or (has_delta.any() and (mover < 0).any())):
         return False
     heavy = np.asarray(heavy)
     if heavy.shape != (batch,) or heavy.dtype.kind not in "iu":
         return False
     lin, sca, has_angle = _columns(layout)
     period, inv_period = _periods(layout, dtype)
-    _weighted_clips_kernel(tables, times, floats, e, np.asarray(used, dtype=np.intp), heavy, lin, sca, period,
-                           inv_period, has_angle, out.floats, _planes(out.quats))
+    _weighted_clips_kernel(tables, times, delta, has_delta.astype(np.bool_), mover, e,
+                           np.asarray(used, dtype=np.intp), heavy, lin, sca, period, inv_period, has_angle,
+                           out.floats, _planes(out.quats))
     return True

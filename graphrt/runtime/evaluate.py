@@ -155,10 +155,7 @@ def _evaluate_scope(st: RuntimeState, scope_id: int, rows: np.ndarray, dest: Pos
                 continue
             sub = np.flatnonzero(sel)
         if fusion is not None and i in fusion.players:
-            # A clip of a fused blend space: its floats and times now, its quaternions
-            # sampled inside the blend space's kernel (`_evaluate_fused`).
-            poses[i], weights[i] = _sample_fused_floats(st, fusion, scope_id, i, rows, sub)
-            continue
+            continue          # a clip of a fused blend space: sampled inside its kernel
         if fusion is not None and i in fusion.blends:
             into = dest if dest is not None and sub is None and chain[i] else None
             if sub is None and into is None:
@@ -229,112 +226,117 @@ def _scope_plan(st: RuntimeState, scope_id: int) -> tuple[list[int], list[bool]]
 
 class _Fusion(NamedTuple):
     """The blend spaces of a scope that run as one compiled pass over their clips
-    (`graphrt.fast.fused`): `blends` maps such an op to its `ClipTables`, `players` maps
-    each of its inputs (a player op read by nothing else) to (blend op, input position)."""
+    (`graphrt.fast.fused`): `blends` maps such an op to its `_FusedBlend`; `players`
+    holds its inputs (player ops read by nothing else), which are not evaluated apart."""
 
     blends: dict
-    players: dict
+    players: frozenset
+
+
+class _FusedBlend(NamedTuple):
+    tables: object            # graphrt.fast.fused.ClipTables
+    players: np.ndarray       # (K,) player ids of the inputs
+    stops: np.ndarray         # (K,) the player ends at its clip's end (weight 0 once done)
+    start: np.ndarray         # (K,) the clips' start and end (source times)
+    end: np.ndarray
+    duration: np.ndarray      # (K,) the played length a loop adds (`_clip_times`)
+    cycle: np.ndarray         # (K,) the clip itself wraps (`Clip.wrap_times`)
+    loops: np.ndarray         # (K,) a looping player on a clip that does not cycle
+    has_delta: np.ndarray     # (K,) root motion: the mover columns carry p_delta
 
 
 def _fusion_plan(st: RuntimeState, scope_id: int) -> _Fusion | None:
     """The scope's `_Fusion` (cached per scope), or None when none of its ops fuses: the
-    backend has no `weighted_clips`, or no blend space has only clips as inputs whose
-    quaternions are one LINEAR group each (the kernel's case)."""
+    backend has no `weighted_clips`, or no blend space has only clips as inputs that
+    are the kernel's case (`fast.fused.clip_tables`: LINEAR quaternions in one group,
+    floats rest values plus at most one LINEAR group)."""
     cache = st.__dict__.setdefault("_fusion_plans", {})
     if scope_id in cache:
         return cache[scope_id]
     plan = None
     kern = st.kernels
     if kern is not None and kern.weighted_clips is not None and st.graph.layout.num_quats:
-        g = st.graph
-        ops = g.scopes[scope_id].ops
+        ops = st.graph.scopes[scope_id].ops
         reads, _ = _scope_plan(st, scope_id)
-        blends, players = {}, {}
+        blends, players = {}, set()
         for i, op in enumerate(ops):
-            if op.kind != "blendspace" or not all(isinstance(ops[j], PlayerOp) and reads[j] == 1 for j in op.inputs):
-                continue
-            groups = []
-            for j in op.inputs:
-                cp = g.clips[g.players[ops[j].player].clip].clip._plan(st.dtype)
-                if not (cp.quats_whole and len(cp.quat_pack.groups) == 1 and cp.dtype == st.dtype):
-                    break
-                groups.append(cp.quat_pack.groups[0])
-            else:
-                tables = kern.clip_tables(groups, st.dtype)
-                if tables is not None:
-                    blends[i] = tables
-                    players.update({j: (i, k) for k, j in enumerate(op.inputs)})
+            if op.kind == "blendspace" and all(isinstance(ops[j], PlayerOp) and reads[j] == 1 for j in op.inputs):
+                fused = _fused_blend(st, [ops[j].player for j in op.inputs])
+                if fused is not None:
+                    blends[i] = fused
+                    players.update(op.inputs)
         if blends:
-            plan = _Fusion(blends, players)
+            plan = _Fusion(blends, frozenset(players))
     cache[scope_id] = plan
     return plan
 
 
-def _fused_buffers(st: RuntimeState, key: tuple[int, int], kk: int, n: int) -> tuple[np.ndarray, np.ndarray]:
-    """The (K, n) source times and (K, n, M) sampled floats of a fused blend space's
-    clips: contiguous views of flat buffers kept across frames, like `_buffer`."""
-    buffers = st.__dict__.setdefault("_scatter_buffers", {})
-    m = st.graph.layout.num_floats
-    held = buffers.get(("fused", key))
-    if held is None or held[0].shape[0] < kk * n:
-        cap = max(n, min(st.count, ROOT_CHUNK))
-        held = buffers[("fused", key)] = (np.zeros(kk * cap), np.zeros(kk * cap * m, dtype=st.dtype))
-    return held[0][: kk * n].reshape(kk, n), held[1][: kk * n * m].reshape(kk, n, m)
-
-
-def _sample_fused_floats(st: RuntimeState, fusion: _Fusion, scope_id: int, i: int, rows: np.ndarray,
-                         sub: np.ndarray | None) -> tuple[Pose, np.ndarray]:
-    """Player op `i` of a fused blend space on rows `rows[sub]` (all when None): its clip
-    times go to the blend's time buffer and its floats (rest values, tracks, root-motion
-    deltas — as `sample_player`) to the blend's float block; the pose returned has no
-    quaternion slots (only the blend reads it). Weights as `sample_player(_rows)`."""
+def _fused_blend(st: RuntimeState, pids: list[int]) -> _FusedBlend | None:
+    """A `_FusedBlend` of the players `pids`, or None when a clip is not the kernel's case."""
     g = st.graph
-    b, k = fusion.players[i]
-    pid = g.scopes[scope_id].ops[i].player
-    p = g.players[pid]
-    clip = g.clips[p.clip].clip
-    n = rows.shape[0]
-    times, floats = _fused_buffers(st, (scope_id, b), len(g.scopes[scope_id].ops[b].inputs), n)
-    t = clip.wrap_times(_clip_times(st, pid, rows))
-    times[k] = t
-    mine = floats[k]
-    delta = st.p_delta.get(pid)
-    if sub is None:
-        clip._plan(st.dtype).sample_floats(t, mine, st.kernels)
-        if delta is not None:
-            mine[:, g.layout.mover_columns] = delta[rows]
-        w = (~st.p_done[pid, rows]).astype(np.float64) if p.end == "stop" else _ones(st, n)
-    else:
-        mine[sub] = clip._plan(st.dtype).sample_floats(t[sub], None, st.kernels)
-        if delta is not None:
-            mine[sub[:, None], g.layout.mover_columns] = delta[rows[sub]]
-        w = np.zeros(n)
-        w[sub] = (~st.p_done[pid, rows[sub]]) if p.end == "stop" else 1.0
-    return Pose(mine, _NO_QUATS[:n]), w
+    groups, floats = [], []
+    for pid in pids:
+        clip = g.clips[g.players[pid].clip].clip
+        cp = clip._plan(st.dtype)
+        fgroups = () if cp.sampled is None else cp.sampled.groups
+        if not (cp.quats_whole and len(cp.quat_pack.groups) == 1 and cp.dtype == st.dtype and cp.hermite is None):
+            return None
+        groups.append(cp.quat_pack.groups[0])
+        # A group's pack columns (a slice or indices) through the pack's layout columns.
+        floats.append((np.asarray(cp.rest_floats),
+                       [(fg, np.asarray(cp.sampled_cols, dtype=np.intp)[np.arange(cp.sampled.num_tracks)[fg.columns]])
+                        for fg in fgroups]))
+    tables = st.kernels.clip_tables(groups, st.dtype, floats)
+    if tables is None:
+        return None
+    clips = [g.clips[g.players[pid].clip] for pid in pids]
+    ends = [g.players[pid].end for pid in pids]
+    return _FusedBlend(
+        tables, np.array(pids, dtype=np.intp), np.array([e == "stop" for e in ends]),
+        np.array([c.clip.start for c in clips]), np.array([c.clip.end for c in clips]),
+        np.array([c.duration for c in clips]), np.array([c.clip.wrap == "cycle" for c in clips]),
+        np.array([c.clip.wrap != "cycle" and e == "loop" for c, e in zip(clips, ends)]),
+        np.array([pid in st.p_delta for pid in pids]))
 
 
-_NO_QUATS = np.zeros((ROOT_CHUNK, 0, 4))
-_NO_QUATS.flags.writeable = False
+def _fused_inputs(st: RuntimeState, fb: _FusedBlend, r: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """For the K clips of a fused blend space on rows `r`: their source times (K, m) —
+    `_clip_times` then `Clip.wrap_times`, element for element —, their players' weights
+    (K, m) and root-motion deltas (K, m, 6)."""
+    t = st.p_time[fb.players[:, None], r]
+    if fb.loops.any():
+        t = np.where(fb.loops[:, None], st.p_loops[fb.players[:, None], r] * fb.duration[:, None] + t, t)
+    t = fb.start[:, None] + t
+    if fb.cycle.any():
+        start, dur = fb.start[:, None], fb.end[:, None] - fb.start[:, None]
+        outside = fb.cycle[:, None] & ((t < start) | (t > fb.end[:, None]))
+        if outside.any():
+            with np.errstate(divide="ignore", invalid="ignore"):
+                wrapped = np.where(dur > 0.0, start + np.mod(t - start, np.where(dur > 0.0, dur, 1.0)), start)
+            t = np.where(outside, wrapped, t)
+    w = np.where(fb.stops[:, None], ~st.p_done[fb.players[:, None], r], True).astype(np.float64)
+    delta = np.zeros((len(fb.players), r.shape[0], 6))
+    for k in np.flatnonzero(fb.has_delta):
+        delta[k] = st.p_delta[int(fb.players[k])][r]
+    return t, w, delta
 
 
 def _evaluate_fused(st: RuntimeState, fusion: _Fusion, scope_id: int, i: int, rows: np.ndarray, sub,
                     env: Env, poses, weights, facts, nonzero, into: Pose | None) -> tuple[Pose, np.ndarray]:
-    """Fused blend space op `i` on rows `rows[sub]`: `blend.weighted`'s weight rules, then
-    one `weighted_clips` kernel that samples the clips' quaternions itself. Falls back to
-    the per-op path (the players' quaternions sampled, `blend.weighted`) if the kernel
-    declines."""
+    """Fused blend space op `i` on rows `rows[sub]`: `blend.weighted`'s weight rules
+    (an input's weight is its player's, 0 where its coefficient is 0, as the pruned
+    per-op path has it), then one `weighted_clips` kernel that samples the clips itself.
+    Falls back to sampling the clips and `blend.weighted` if the kernel declines."""
     g = st.graph
     layout = g.layout
     op = g.scopes[scope_id].ops[i]
-    if not any(poses[j] is not None for j in op.inputs):
-        return _evaluate_op(st, op, rows, sub, env, poses, weights, facts, nonzero, into)
-    m = rows.shape[0] if sub is None else sub.shape[0]
+    fb = fusion.blends[i]
+    r = rows if sub is None else rows[sub]
+    m = r.shape[0]
     kk = len(op.inputs)
     f = [_sl(x, sub) for x in facts]
-    zero = st.zeros[:m]
-    ws = np.stack([zero if poses[j] is None else weights[j] if sub is None else weights[j][sub]
-                   for j in op.inputs], axis=1)
-    ws *= f[1]
+    times, w, delta = _fused_inputs(st, fb, r)
+    ws = w.T * f[1]
     e, out_w, dead = blend.normalize_coefficients(np.asarray(f[0], dtype=np.float64).reshape(m, kk), ws)
     used = [k for k in range(kk) if e[:, k].any()]
     result = layout.new_pose(m, st.dtype) if into is None else into
@@ -342,27 +344,19 @@ def _evaluate_fused(st: RuntimeState, fusion: _Fusion, scope_id: int, i: int, ro
         blend._rest_rows(layout, result, np.ones(m, dtype=bool))
         return result, out_w
     heavy = np.argmax(e, axis=1)
-    times, floats = _fused_buffers(st, (scope_id, i), kk, rows.shape[0])
-    if sub is not None:
-        times, floats = times[:, sub], floats[:, sub]
-    if st.kernels.weighted_clips(layout, fusion.blends[i], times, floats, e.astype(st.dtype), used, heavy,
-                                 result):
+    if st.kernels.weighted_clips(layout, fb.tables, times, delta, fb.has_delta, e.astype(st.dtype), used,
+                                 heavy, result):
         blend._rest_rows(layout, result, dead)
         return result, out_w
-    # Declined: sample the clips' quaternions after all and take the per-op path.
+    # Declined: sample the clips after all (as `sample_player`) and take the per-op path.
     ins = []
-    for k, j in enumerate(op.inputs):
-        if poses[j] is None:
-            ins.append(None)
-            continue
-        full = layout.new_pose(m, st.dtype)
-        full.floats[...] = floats[k]
-        clip = g.clips[g.players[g.scopes[scope_id].ops[j].player].clip].clip
-        clip._plan(st.dtype).sample_quats(times[k], full.quats, st.kernels)
-        ins.append(full)
-    filler = next(p for p in ins if p is not None)
-    return blend.weighted(layout, [filler if p is None else p for p in ins], ws, f[0], out=result,
-                          kernels=st.kernels)
+    for k, pid in enumerate(fb.players):
+        clip = g.clips[g.players[int(pid)].clip].clip
+        pose = clip.evaluate(times[k], dtype=st.dtype, out=layout.new_pose(m, st.dtype), kernels=st.kernels)
+        if fb.has_delta[k]:
+            pose.floats[:, layout.mover_columns] = delta[k]
+        ins.append(pose)
+    return blend.weighted(layout, ins, ws, f[0], out=result, kernels=st.kernels)
 
 
 def _value(expr, env: Env):
