@@ -167,3 +167,32 @@ def test_config_from_spec_dict():
     assert cfg.box_min.shape == (1, 3)
     state = MoverState.initial(1, cfg)
     assert state.position[0, 1] == 0.5 and state.grounded[0]
+
+
+def test_step_is_pure_and_keeps_none_of_the_callers_arrays():
+    """The new state may share unchanged arrays with the old one, but never the caller's
+    inputs (the instance set keeps the new arrays as its state without copying)."""
+    cfg = MoverConfig()                       # no max_turn_rate: the turn rate is stored as given
+    state = MoverState.initial(3, cfg)
+    before = state.copy()
+    turn = np.array([0.5, -0.2, 0.0])
+    speed = np.array([1.0, 2.0, 0.0])
+    new, _ = step(cfg, state, 1 / 60, speed=speed, turn_rate=turn)
+    turn[:] = 9.0
+    speed[:] = 9.0
+    np.testing.assert_array_equal(new.turn_rate, [0.5, -0.2, 0.0])
+    for f in ("position", "yaw", "vertical_velocity", "speed", "turn_rate", "grounded", "near_armed", "touching"):
+        np.testing.assert_array_equal(getattr(state, f), getattr(before, f))
+    # The mover's turn rate in an instance set is not the parameter's storage either.
+    import graphrt
+    from pathlib import Path
+    from graphrt.bench import measure
+    import tempfile
+    g = graphrt.load(measure.write_graph(Path(tempfile.mkdtemp())))
+    crowd = g.instantiate(2)
+    crowd.set("turn", np.array([0.5, -0.5]))
+    crowd.update(1 / 60)
+    crowd.reset(where=np.array([0]))          # writes the mover arrays of row 0 in place
+    np.testing.assert_array_equal(crowd.get("turn"), [0.0, -0.5])
+    crowd.set("turn", 0.25)
+    np.testing.assert_array_equal(crowd._st.mover["turn_rate"], [0.0, -0.5])

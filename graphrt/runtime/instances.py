@@ -32,6 +32,7 @@ results agree with the numpy reference to rounding (graphrt.runtime.backend).
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Callable
 
@@ -145,12 +146,12 @@ class InstanceSet:
         v = arr.astype(np.float64)
         if not np.isfinite(v).all():
             raise ValueError(f"parameter {name!r}: values must be finite")
-        if kind == "bool" and not np.isin(v, (0.0, 1.0)).all():
+        if kind == "bool" and not ((v == 0.0) | (v == 1.0)).all():
             raise TypeError(f"parameter {name!r} is bool: expected true/false (or 0/1)")
         if kind == "int" and not (np.floor(v) == v).all():
             raise TypeError(f"parameter {name!r} is int: expected whole numbers")
         lo, hi = p.minimum[i], p.maximum[i]
-        if (v < lo).any() or (v > hi).any():
+        if v.size and (v.min() < lo or v.max() > hi):      # finite: min/max are exact
             bad = v[(v < lo) | (v > hi)]
             raise ValueError(f"parameter {name!r}: {bad.flat[0]:g} is outside its range [{lo:g}, {hi:g}]")
         self._st.params[i] = v
@@ -252,7 +253,7 @@ class InstanceSet:
     def update(self, dt: float) -> Frame:
         """Advance every instance by one update of length dt (seconds) and return it."""
         dt = float(dt)
-        if not np.isfinite(dt) or dt <= 0:
+        if not math.isfinite(dt) or dt <= 0:
             raise ValueError(f"dt must be a positive number of seconds, got {dt}")
         st = self._st
         g = self.graph
@@ -293,7 +294,7 @@ class InstanceSet:
             still = slice(None)
         else:
             still = np.asarray(weight) == 0
-            if not still.any():
+            if not np.count_nonzero(still):
                 return
         rest = self.graph.layout.rest_pose(1, pose.floats.dtype)
         pose.floats[still] = rest.floats[0]
@@ -312,7 +313,7 @@ class InstanceSet:
         env = Env(st, st.all_idx)
         mv = g.mover
         speed = values(mv.speed, env, self.count) if mv.speed is not None else \
-            pose.floats[:, self._vel_col].astype(np.float64)
+            pose.floats[:, self._vel_col].astype(np.float64, copy=False)     # read only
         turn = values(mv.turn_rate, env, self.count) if mv.turn_rate is not None else None
         state = MoverState(*[st.mover[f] for f in _MOVER_FIELDS])
         launch = None
@@ -325,10 +326,12 @@ class InstanceSet:
                              launch=launch)
         if launch is not None:
             self._launches[:] = np.nan
+        # The new state's arrays are step's own (or the old state's where unchanged) and
+        # are only ever replaced or written by row (reset, restore): keep them, no copies.
         for f in _MOVER_FIELDS:
-            st.mover[f][...] = getattr(new, f)
+            st.mover[f] = getattr(new, f)
         for eid, hits in ((g.event_index["NEAR_GROUND"], ev.near_ground), (g.event_index["HIT_WALL"], ev.hit_wall)):
-            if hits.any():
+            if np.count_nonzero(hits):
                 mach.add_broadcast(st, np.flatnonzero(hits), 0.0, eid, MOVER)
         return matrices(new, dtype=st.dtype)
 

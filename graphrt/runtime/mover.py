@@ -54,6 +54,11 @@ HeightFunction = Callable[[np.ndarray, np.ndarray], np.ndarray]
 
 _TOUCH = 1e-6      # metres: within this of a wall surface counts as contact
 
+# The clip ufunc np.clip ends in, without its two Python layers (~2 µs a call on
+# small arrays); the same results.
+_clip = getattr(getattr(np, "_core", None), "umath", None)
+_clip = getattr(_clip, "clip", None) or np.clip
+
 
 def _get(obj, name: str, default=None):
     if obj is None:
@@ -222,7 +227,14 @@ def _vec(x, batch: int, default: float = 0.0) -> np.ndarray:
 
 
 def _sinc(x: np.ndarray) -> np.ndarray:
+    """sin(x)/x, by its series near 0. When every x is on one side of the threshold
+    only that side's formula runs (what the np.where of both would pick)."""
     small = np.abs(x) < 1e-4
+    k = np.count_nonzero(small)
+    if k == 0:
+        return np.sin(x) / x
+    if k == small.size:
+        return 1.0 - x * x / 6.0
     safe = np.where(small, 1.0, x)
     return np.where(small, 1.0 - x * x / 6.0, np.sin(safe) / safe)
 
@@ -236,9 +248,17 @@ def _speed_profile(config: MoverConfig, v0: np.ndarray, target: np.ndarray, dt: 
     acc = np.inf if config.acceleration is None else float(config.acceleration)
     dec = np.inf if config.deceleration is None else float(config.deceleration)
     limit = np.where(speeding_up, acc, dec)
+    if 0.0 < acc < np.inf and 0.0 < dec < np.inf:
+        # Both limits finite and positive (the usual mover): the np.where guards and the
+        # errstate below pick what these lines compute, at a third of the calls.
+        max_change = limit * dt
+        change = _clip(delta, -max_change, max_change)
+        v1 = v0 + change
+        ramp = np.minimum(np.abs(change) / limit, dt)
+        return v1, 0.5 * (v0 + v1) * ramp + v1 * (dt - ramp)
     finite = np.isfinite(limit)
     max_change = np.where(finite, np.where(finite, limit, 0.0) * dt, np.inf)
-    change = np.clip(delta, -max_change, max_change)
+    change = _clip(delta, -max_change, max_change)
     v1 = v0 + change
     with np.errstate(invalid="ignore", divide="ignore"):
         ramp = np.where(finite & (limit > 0), np.abs(change) / limit, 0.0)   # time spent changing
@@ -249,7 +269,8 @@ def _speed_profile(config: MoverConfig, v0: np.ndarray, target: np.ndarray, dt: 
 
 def step(config: MoverConfig, state: MoverState, dt, *, speed=None, turn_rate=None, root_delta=None,
          launch=None) -> tuple[MoverState, MoverEvents]:
-    """One update of the movers (pure: `state` is not modified).
+    """One update of the movers (pure: `state` is not modified; the new state may share
+    the arrays of fields that did not change, so treat both as read-only).
 
     `dt`: the update's length (scalar or (B,)). `speed`, `turn_rate`: target forward speed
     (m/s) and turn rate (rad/s) per instance (None: 0). `root_delta`: (B, 6) blended
@@ -258,11 +279,15 @@ def step(config: MoverConfig, state: MoverState, dt, *, speed=None, turn_rate=No
     instance. A launch applies at the start of the update.
     """
     b = state.batch
-    dt_v = _vec(dt, b)
+    # A scalar dt stays a Python float: broadcasting it gives the same products as a
+    # (B,) array of it, one np.full fewer.
+    dt_v = float(dt) if np.ndim(dt) == 0 else _vec(dt, b)
     target = _vec(speed, b)
     omega = _vec(turn_rate, b)
     if config.max_turn_rate is not None:
-        omega = np.clip(omega, -config.max_turn_rate, config.max_turn_rate)
+        omega = _clip(omega, -config.max_turn_rate, config.max_turn_rate)
+    elif turn_rate is not None:
+        omega = omega.copy()      # stored in the new state: never the caller's array
     v1, dist = _speed_profile(config, state.speed, target, dt_v)
 
     yaw0 = state.yaw
@@ -281,10 +306,10 @@ def step(config: MoverConfig, state: MoverState, dt, *, speed=None, turn_rate=No
         pos[:, 1] += rd[:, 1]
         yaw = yaw + rd[:, 4]
 
-    # Vertical: launch, gravity, ground.
-    vy = state.vertical_velocity.copy()
-    grounded = state.grounded.copy()
-    armed = state.near_armed.copy()
+    # Vertical: launch, gravity, ground. (Arrays are replaced, never written into.)
+    vy = state.vertical_velocity
+    grounded = state.grounded
+    armed = state.near_armed
     if launch is not None:
         la = np.broadcast_to(np.asarray(launch, dtype=np.float64), (b,))
         go = ~np.isnan(la)
@@ -293,25 +318,28 @@ def step(config: MoverConfig, state: MoverState, dt, *, speed=None, turn_rate=No
             grounded = grounded & ~go
             armed = armed | go
     g = float(config.gravity)
-    air = ~grounded
-    flying = bool(air.any())
+    flying = np.count_nonzero(grounded) < b
     if flying:
+        air = ~grounded
         pos[:, 1] += np.where(air, vy * dt_v - 0.5 * g * dt_v * dt_v, 0.0)
         vy = np.where(air, vy - g * dt_v, vy)
 
     if config.has_walls:
         pos, touching = _walls(config, state.position, pos)
+        hit = touching & ~state.touching
     else:
-        touching = np.zeros(b, dtype=bool)
+        touching = hit = np.zeros(b, dtype=bool)
 
     if not flying and config.height_fn is None:
         # Everyone stays on flat ground: what the general case below computes, with the
         # height above the ground exactly 0.
         pos[:, 1] = config.ground_height
-        armed = armed | (0.0 >= config.near_ground)
+        if 0.0 >= config.near_ground:
+            armed = np.ones(b, dtype=bool)
         new = MoverState(pos, yaw, np.zeros(b), v1, omega, grounded, armed, touching)
-        return new, MoverEvents(np.zeros(b, dtype=bool), touching & ~state.touching)
+        return new, MoverEvents(np.zeros(b, dtype=bool), hit)
 
+    air = ~grounded
     h = config.ground(pos[:, 0], pos[:, 2])
     # Land when at or below the ground and not rising; a rising mover below the ground
     # (launched on a slope) is lifted onto it and keeps flying.
@@ -323,7 +351,6 @@ def step(config: MoverConfig, state: MoverState, dt, *, speed=None, turn_rate=No
     near = armed & descending & (height < config.near_ground)
     armed = (armed & ~near) | (height >= config.near_ground)
     vy = np.where(stick, 0.0, vy)
-    hit = touching & ~state.touching
 
     new = MoverState(pos, yaw, vy, v1, omega, stick, armed, touching)
     return new, MoverEvents(near, hit)
