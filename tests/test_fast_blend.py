@@ -512,3 +512,56 @@ def test_additive_and_combine_random_batches(seed, batch, dtype, memory, with_fa
     want = ref_combine_part(layout, a, b, fc, qc, alpha)
     assert F.combine_part(layout, a, b, fc, qc, alpha)
     assert_pose_close(a, want, dtype)
+
+
+# -- weight rules -------------------------------------------------------------------------
+
+def _bitwise_equal(got: np.ndarray, want: np.ndarray) -> bool:
+    """Equal values, dtypes and signs of zero (any NaN equals any NaN)."""
+    if got.dtype != want.dtype or got.shape != want.shape:
+        return False
+    if got.dtype == np.bool_:
+        return bool(np.array_equal(got, want))
+    return bool(np.array_equal(got, want, equal_nan=True)
+                and np.array_equal(np.signbit(got) | np.isnan(got), np.signbit(want) | np.isnan(want)))
+
+
+def random_coefficients(rng: np.random.Generator, batch: int, kk: int) -> tuple[np.ndarray, np.ndarray]:
+    """(B, K) coefficients and weights with the special values the weight rules meet:
+    zeros of both signs, negatives, NaN, inf, tiny weights, rows with nothing present."""
+    c = rng.random((batch, kk)) * 10.0 ** rng.integers(-5, 5, (batch, kk))
+    w = (rng.random((batch, kk)) < 0.6) * rng.choice([1.0, 0.5, 2.0, 1e-300], (batch, kk))
+    pick = rng.random((batch, kk))
+    c[pick < 0.1] = 0.0
+    c[(pick > 0.1) & (pick < 0.15)] = -0.0
+    c[(pick > 0.15) & (pick < 0.2)] = -1.0
+    w[(pick > 0.2) & (pick < 0.22)] = -0.0
+    w[(pick > 0.22) & (pick < 0.24)] = -0.5
+    w[(pick > 0.3) & (pick < 0.31)] = np.nan
+    c[(pick > 0.4) & (pick < 0.41)] = np.nan
+    w[(pick > 0.5) & (pick < 0.505)] = np.inf
+    w[rng.random(batch) < 0.1] = 0.0
+    c[rng.random(batch) < 0.1] = 0.0
+    return c, w
+
+
+@settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), batch=st.integers(0, 90), kk=st.integers(0, 20))
+def test_normalize_coefficients_kernel_is_bit_for_bit(seed, batch, kk):
+    c, w = random_coefficients(np.random.default_rng(seed), batch, kk)
+    with np.errstate(all="ignore"):
+        want = R.normalize_coefficients(c, w)
+        got = F.normalize_coefficients(c, w)
+    assert got is not None
+    assert all(_bitwise_equal(g, x) for g, x in zip(got, want))
+
+
+def test_normalize_coefficients_kernel_through_the_backend():
+    kern = graphrt.runtime.backend.kernels_for("numba")
+    c, w = random_coefficients(np.random.default_rng(7), 300, 9)
+    with np.errstate(all="ignore"):
+        got, want = R.normalize_coefficients(c, w, kern), R.normalize_coefficients(c, w)
+    assert all(_bitwise_equal(g, x) for g, x in zip(got, want))
+    # Cases the kernel leaves to numpy: other dtypes, shapes that only broadcast.
+    assert F.normalize_coefficients(c.astype(np.float32), w.astype(np.float32)) is None
+    assert F.normalize_coefficients(c, w[:1]) is None

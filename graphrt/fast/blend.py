@@ -43,7 +43,7 @@ from ..pose import Pose
 from ..runtime.layout import KIND_ANGLE, KIND_SCALE, PoseLayout
 from ._math import JIT, geo_lerp, qmul, qpow, sign, slerp_weights, wrap
 
-__all__ = ["lerp_pose", "additive", "weighted_pose", "combine_part"]
+__all__ = ["lerp_pose", "additive", "weighted_pose", "combine_part", "normalize_coefficients"]
 
 _DTYPES = (np.dtype(np.float64), np.dtype(np.float32))
 
@@ -268,6 +268,69 @@ def _combine_kernel(rf, pf, rq, pq, lin, sca, qc, alpha, period, inv_period, has
         _slerp_row(rq, pq, r, qc, a, rq, dots, w0s, w1s)
 
 
+# The weight rule of the K-input nodes (`blend.normalize_coefficients`), bit for bit: the
+# same clips, products and divisions, and row sums in numpy's order (its pairwise sum:
+# one running sum below 8 terms, else 8 interleaved partial sums, combined pairwise, then
+# the remainder), so pruned and unpruned runs, and both backends, see equal coefficients.
+
+@numba.njit(inline="always", **JIT)
+def _row_sum(x, r):
+    """``x[r].sum()`` as numpy adds it (`numpy.add.reduce`'s pairwise sum, K ≤ 128)."""
+    kk = x.shape[1]
+    if kk < 8:
+        s = 0.0
+        for k in range(kk):
+            s += x[r, k]
+        return s
+    p0, p1, p2, p3 = x[r, 0], x[r, 1], x[r, 2], x[r, 3]
+    p4, p5, p6, p7 = x[r, 4], x[r, 5], x[r, 6], x[r, 7]
+    i = 8
+    while i + 8 <= kk:
+        p0 += x[r, i]
+        p1 += x[r, i + 1]
+        p2 += x[r, i + 2]
+        p3 += x[r, i + 3]
+        p4 += x[r, i + 4]
+        p5 += x[r, i + 5]
+        p6 += x[r, i + 6]
+        p7 += x[r, i + 7]
+        i += 8
+    s = ((p0 + p1) + (p2 + p3)) + ((p4 + p5) + (p6 + p7))
+    while i < kk:
+        s += x[r, i]
+        i += 1
+    return 0.0 + s
+
+
+@numba.njit(**JIT)
+def _normalize_kernel(c, w, e, out_w, dead):
+    rows, kk = c.shape
+    wc = np.empty(kk)
+    for r in range(rows):
+        for k in range(kk):
+            # np.clip(x, 0, None): negatives and −0 become +0, NaN stays NaN
+            wk = w[r, k]
+            wk = 0.0 if wk <= 0.0 else wk
+            wc[k] = wk
+            ck = c[r, k]
+            e[r, k] = (0.0 if ck <= 0.0 else ck) * wk
+        total = _row_sum(e, r)
+        if total <= 0.0:                 # nothing asked for is present: share by weight
+            for k in range(kk):
+                e[r, k] = wc[k]
+            total = _row_sum(e, r)
+        gone = total <= 0.0
+        dead[r] = gone
+        div = 1.0 if gone else total
+        best = 0.0
+        for k in range(kk):
+            ek = e[r, k] / div
+            e[r, k] = ek
+            v = wc[k] if ek > 0.0 else 0.0
+            best = v if (k == 0 or v > best) else best
+        out_w[r] = best
+
+
 # ---------------------------------------------------------------------------------------
 # Wrappers: checks and dtype-consistent arguments, then one kernel call
 # ---------------------------------------------------------------------------------------
@@ -425,3 +488,17 @@ def combine_part(layout: PoseLayout, result: Pose, part: Pose, fc: np.ndarray, q
     _combine_kernel(result.floats, part.floats, _planes(result.quats), _planes(part.quats), lin, sca, qc, av,
                     period, inv_period, has_angle)
     return True
+
+
+def normalize_coefficients(c: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+    """`blend.normalize_coefficients` of float64 (B, K) coefficients `c` and weights `w`
+    in one pass: ``(e, out_weight, dead)``, equal bit for bit. None (left to numpy) for
+    other shapes or dtypes, or K > 128 (numpy's pairwise sum recurses there)."""
+    if c.ndim != 2 or c.shape != w.shape or c.dtype != np.float64 or w.dtype != np.float64 or c.shape[1] > 128:
+        return None
+    batch, kk = c.shape
+    e = np.empty((batch, kk))
+    out_w = np.empty(batch)
+    dead = np.empty(batch, dtype=np.bool_)
+    _normalize_kernel(c, w, e, out_w, dead)
+    return e, out_w, dead
