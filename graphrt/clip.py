@@ -31,6 +31,8 @@ from .pose import DEFAULT_DTYPE, Pose
 if TYPE_CHECKING:  # pragma: no cover
     from .rig import Rig
 
+_F64 = np.dtype(np.float64)
+
 
 class Extrapolation(str, Enum):
     CONSTANT = "constant"
@@ -118,13 +120,22 @@ class Clip:
         The packs behind this are built on the first call per dtype and cached.
         `out` (a Pose of len(times) rows in `dtype`) receives the result instead of new
         arrays: a caller that samples every frame reuses its buffers. `kernels`
-        (graphrt.runtime.backend.Kernels) samples the tracks it supports in compiled code.
+        (graphrt.runtime.backend.Kernels) samples the tracks it supports in compiled code;
+        into an `out` of the runtime's layout a clip of the common shape (sampled tracks,
+        one quaternion group) is one compiled call (`graphrt.fast.sampling.bind_clip`).
         With `rows` (len(times),) the pose at times[i] goes to row rows[i] of `out` (which
         is then required) and the other rows are left as they are.
         """
-        dtype = np.dtype(dtype)
         plan = self._plan(dtype)
-        t = np.asarray(times, dtype=np.float64).reshape(-1)
+        if type(times) is np.ndarray and times.dtype == _F64 and times.ndim == 1:
+            t = times           # as the runtime passes them: no conversion call
+        else:
+            t = np.asarray(times, dtype=np.float64).reshape(-1)
+        if kernels is not None and out is not None:
+            sampler = self._compiled_sampler(plan, kernels)
+            if sampler is not None and sampler(t, out.floats, out.quats, rows):
+                return out
+        dtype = np.dtype(dtype)
         if self.wrap == "cycle":
             t = self.wrap_times(t)
         if rows is not None:
@@ -161,6 +172,23 @@ class Clip:
         if duration <= 0.0:
             return np.full_like(t, self.start)
         return np.where(outside, self.start + np.mod(t - self.start, duration), t)
+
+    def _compiled_sampler(self, plan: "_SamplingPlan", kernels):
+        """The compiled whole-clip sampler of `kernels` for `plan` with this clip's wrap
+        (graphrt.fast.sampling.bind_clip), or None when the kernels have none or the plan
+        is not of a shape it covers; bound once per (plan, kernels) and kept."""
+        cache = self.__dict__.get("_compiled")
+        if cache is None:
+            cache = {}
+            object.__setattr__(self, "_compiled", cache)
+        held = cache.get(plan)
+        if held is not None and held[0] is kernels:
+            return held[1]
+        # `Kernels` has no field for it yet: it comes with the quaternion group entry.
+        bind = getattr(kernels, "bind_clip", None) or getattr(kernels.sample_quat_group, "bind_clip", None)
+        sampler = None if bind is None else bind(plan, (self.start, self.end) if self.wrap == "cycle" else None)
+        cache[plan] = (kernels, sampler)
+        return sampler
 
     def _plan(self, dtype=np.float64) -> "_SamplingPlan":
         plans = self.__dict__.get("_plans")          # by the dtype as given: no np.dtype() per call
@@ -321,7 +349,7 @@ class _SamplingPlan:
             hermite=hermite, hermite_cols=h_cols,
             sampled=sampled, sampled_cols=np.array(s_cols, dtype=np.intp), sampled_span=span,
             quat_pack=quat_pack, quat_cols=q_cols,
-            hermite_is_all=(h_cols.shape[0] == m and bool(np.all(h_cols == np.arange(m)))),
+            hermite_is_all=(hermite is not None and h_cols.shape[0] == m and bool(np.all(h_cols == np.arange(m)))),
             dtype=dtype, quats_whole=(quat_pack is not None and q_cols.shape[0] == n
                                       and bool(np.all(q_cols == np.arange(n)))),
         )

@@ -15,8 +15,10 @@ from conftest import shared_file
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from graphrt.clip import FloatTrack, Interpolation, QuatTrack
-from graphrt.fast.sampling import sample_float_group, sample_quat_group
+from graphrt.clip import Clip, FloatTrack, Interpolation, QuatTrack
+from graphrt.fast.sampling import bind_clip, sample_float_group, sample_quat_group
+from graphrt.pose import Pose
+from graphrt.runtime.backend import kernels_for
 from graphrt.formats import bvh, gltf
 from graphrt.sampling import FloatPack, QuatPack, _Workspace
 
@@ -334,14 +336,16 @@ BVH = ["002_03.bvh", "02_01.bvh", "102_01.bvh", "131_01.bvh", "131_03.bvh", "cmu
 
 
 def check_clip(clip, rng: np.random.Generator) -> tuple[int, int]:
-    """Every group of both packs of a clip's sampling plans, both dtypes; returns the
-    numbers of float and quaternion groups."""
+    """Every group of both packs of a clip's sampling plans, both dtypes, and the whole
+    clip through `Clip.evaluate` with the kernels; returns the numbers of float and
+    quaternion groups."""
     counts = (0, 0)
     for dtype in DTYPES:
         plan = clip._plan(dtype)
         t = np.concatenate([probe_times(np.array([clip.start, clip.end]), rng, 100)]
                            + [np.asarray(g.segments.times) for pack in (plan.sampled, plan.quat_pack)
                               if pack is not None for g in pack.groups])
+        check_whole_clip(clip, t, dtype)
         for layout in ("contiguous", "component-major"):
             n_f = 0 if plan.sampled is None else check_pack(plan.sampled, t, "strided" if layout != "contiguous"
                                                             else layout)
@@ -366,3 +370,131 @@ def test_bvh_clips(name):
     assert n_f >= 1 and n_q == 0
     n_f, n_q = check_clip(bvh.load_clip(path, quaternions=True), rng)
     assert n_q >= 1
+
+
+# -- whole clips: Clip.evaluate through bind_clip ------------------------------------------
+KERNELS = kernels_for("numba")
+
+
+def component_major_pose(clip: Clip, n: int, dtype) -> Pose:
+    """A NaN-filled pose of n rows, quaternions as a (4, n, N) buffer (the runtime's)."""
+    floats = np.full((n, len(clip.float_names)), np.nan, dtype=dtype)
+    quats = np.full((4, n, len(clip.quat_names)), np.nan, dtype=dtype).transpose(1, 2, 0)
+    return Pose(floats, quats)
+
+
+def check_whole_clip(clip: Clip, t: np.ndarray, dtype, rows: np.ndarray | None = None, n_out: int = 0) -> Pose:
+    """`clip.evaluate` with the kernels into a component-major pose (rows `rows` of
+    n_out) against the numpy reference; rows not written must stay NaN."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)     # ±inf and NaN times: numpy's mod warns
+        want = clip.evaluate(t, dtype=dtype)
+        out = component_major_pose(clip, n_out if rows is not None else t.shape[0], dtype)
+        got = clip.evaluate(t, dtype=dtype, out=out, kernels=KERNELS, rows=rows)
+    assert got is out
+    index = slice(None) if rows is None else rows
+    assert_close_floats(out.floats[index], want.floats, dtype)
+    assert_close_quats(out.quats[index], want.quats, dtype)
+    if rows is not None:
+        others = np.setdiff1d(np.arange(n_out), rows)
+        assert np.isnan(out.floats[others]).all() and np.isnan(out.quats[others]).all()
+    return out
+
+
+def layout_clip(mode, rng: np.random.Generator, wrap: str = "cycle", k: int = 13, width: int = 5,
+                float_columns=(2, 3, 4), start: float = 0.25, end: float | None = None) -> Clip:
+    """A clip of 7 float channels (tracks on `float_columns`, rest values elsewhere) and
+    `width` quaternion slots, all tracked, with keys from `start`."""
+    times = np.array([start]) if mode == "constant" else start + np.arange(k) / 30.0
+    mode = I.LINEAR if mode == "constant" else mode
+    names = [f"f{j}" for j in range(7)]
+    floats = float_tracks(times, mode, len(float_columns), rng)
+    floats = [FloatTrack(names[c], tr.times, tr.values, tr.interpolation, tr.tan_in, tr.tan_out)
+              for c, tr in zip(float_columns, floats)]
+    quats = quat_tracks(times, mode, width, rng)
+    end = float(times[-1]) if end is None else end
+    return Clip("c", tuple(names), tuple(q.name for q in quats), tuple(floats), tuple(quats), start, end, wrap,
+                rest_floats=rng.normal(size=7), rest_quats=unit(rng.normal(size=(width, 4))))
+
+
+@pytest.mark.parametrize("wrap", ["cycle", "extrapolate"])
+@pytest.mark.parametrize("dtype", DTYPES)
+@pytest.mark.parametrize("mode", [I.LINEAR, I.STEP, "constant"])
+def test_whole_clip_matches_numpy(mode, dtype, wrap):
+    """Rest values, the float group, the quaternion group and the clip's cycle in one
+    kernel: every time (outside the range, at keys, NaN, ±inf), with and without rows."""
+    rng = np.random.default_rng([3, DTYPES.index(dtype), len(wrap)])
+    clip = layout_clip(mode, rng, wrap, end=None if mode == "constant" else 0.25 + 14 / 30.0)
+    assert bind_clip(clip._plan(dtype), (clip.start, clip.end)) is not None
+    t = np.concatenate([probe_times(np.array([clip.start, clip.end]), rng, 40), [np.nan]])
+    check_whole_clip(clip, t, dtype)
+    rows = rng.permutation(3 * t.shape[0])[:t.shape[0]].astype(np.intp)
+    check_whole_clip(clip, t, dtype, rows, 3 * t.shape[0])
+    check_whole_clip(clip, np.array([clip.start + 0.1]), dtype)                 # one time
+    check_whole_clip(clip, np.zeros(0), dtype)                                  # no time
+
+
+@pytest.mark.parametrize("dtype", DTYPES)
+def test_whole_clip_float_layouts(dtype):
+    """Tracked floats first, last, all of them, none; quaternions only."""
+    rng = np.random.default_rng(4)
+    t = probe_times(0.25 + np.arange(13) / 30.0, rng, 30)
+    for columns in [(0, 1), (5, 6), tuple(range(7)), ()]:
+        clip = layout_clip(I.LINEAR, rng, float_columns=columns)
+        assert bind_clip(clip._plan(dtype), (clip.start, clip.end)) is not None
+        check_whole_clip(clip, t, dtype)
+
+
+@pytest.mark.parametrize("dtype", DTYPES)
+def test_whole_clip_of_no_duration(dtype):
+    """start = end: once any time is outside, every time is the start (NaN too), as the
+    reference's wrap; with none outside a NaN stays NaN."""
+    rng = np.random.default_rng(6)
+    clip = layout_clip(I.LINEAR, rng, start=0.25, end=0.25)
+    check_whole_clip(clip, np.array([0.25, np.nan, 3.0, -1.0]), dtype)
+    check_whole_clip(clip, np.array([0.25, np.nan]), dtype)
+
+
+def test_shapes_left_to_the_group_path():
+    """bind_clip declines what its kernel does not cover; evaluate still agrees with numpy."""
+    rng = np.random.default_rng(8)
+    t = probe_times(0.25 + np.arange(13) / 30.0, rng, 30)
+    base = layout_clip(I.LINEAR, rng)
+    cubic = layout_clip(I.CUBICSPLINE, rng)
+    hermite = FloatTrack("f0", base.float_tracks[0].times, rng.normal(size=13), I.HERMITE,
+                         np.zeros(13), np.zeros(13))
+    step = FloatTrack("f6", np.array([0.0, 0.5]), np.array([1.0, 2.0]), I.STEP)
+    clips = [cubic,                                                              # cubic quaternions
+             layout_clip(I.LINEAR, rng, float_columns=(1, 3)),                   # columns apart
+             Clip("c", base.float_names, base.quat_names + ("extra",), base.float_tracks, base.quat_tracks,
+                  base.start, base.end, "cycle"),                                # a slot at rest
+             Clip("c", base.float_names, base.quat_names, base.float_tracks + (hermite,), base.quat_tracks,
+                  base.start, base.end, "cycle"),                                # Hermite floats
+             Clip("c", base.float_names, base.quat_names, base.float_tracks + (step,), base.quat_tracks,
+                  base.start, base.end, "cycle")]                                # two float groups
+    for clip in clips:
+        for dtype in DTYPES:
+            assert bind_clip(clip._plan(dtype), (clip.start, clip.end)) is None
+            check_whole_clip(clip, t, dtype)
+
+
+def test_whole_clip_declines_outputs_it_does_not_cover():
+    """Wrong dtypes, quaternions not component-major, bad rows: False, nothing written."""
+    rng = np.random.default_rng(10)
+    clip = layout_clip(I.LINEAR, rng)
+    sampler = bind_clip(clip._plan(np.float64), (clip.start, clip.end))
+    t = np.array([0.3, 0.4, 0.35])
+    good = component_major_pose(clip, 5, np.float64)
+    f32 = component_major_pose(clip, 3, np.float32)
+    plain = np.full((3, 5, 4), np.nan)
+    cases = [(t, f32.floats, good.quats[:3], None), (t, good.floats[:3], f32.quats, None),
+             (t, good.floats[:3], plain, None), (t.astype(np.float32), good.floats[:3], good.quats[:3], None),
+             (t, good.floats, good.quats, None),                                  # 5 rows for 3 times
+             (t, good.floats, good.quats, np.array([0, 1, 5])), (t, good.floats, good.quats, np.array([0, -1, 2])),
+             (t, good.floats, good.quats, np.array([0, 1])),
+             (t, good.floats, good.quats, np.array([0, 1, 2], dtype=np.int32)),
+             (t, good.floats[:, :6], good.quats, np.array([0, 1, 2]))]           # a column short
+    for times, floats, quats, rows in cases:
+        assert sampler(times, floats, quats, rows) is False
+        assert np.isnan(floats).all() and np.isnan(quats).all()
+    assert sampler(t, good.floats, good.quats, np.array([4, 0, 2])) is True

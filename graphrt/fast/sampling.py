@@ -7,7 +7,9 @@ do the same arithmetic for one row (one time) at a time, tracks innermost, so no
 size T·g is ever gathered:
 
 - `sample_float_group(group, t, block, *, rows=None)` — `block` (T, g) of a `_FloatGroup`;
-- `sample_quat_group(group, t, block, *, rows=None)` — `block` (T, g, 4) of a `_QuatGroup`.
+- `sample_quat_group(group, t, block, *, rows=None)` — `block` (T, g, 4) of a `_QuatGroup`;
+- `bind_clip(plan, cycle)` — a whole clip (its cycle, rest values, one float group, one
+  quaternion group) as one kernel call, for `Clip.evaluate` into the runtime's buffers.
 
 `block` may have any strides (component-major views of (4, B, N) buffers included).
 With `rows` (T,) intp the value at t[r] goes to block[rows[r]] and other rows are left
@@ -551,3 +553,196 @@ def sample_quat_group(group, t: np.ndarray, block: np.ndarray, *, rows: np.ndarr
                              group.inv_sin, group.cot, group.tables[0], group.tables[1], block)
     v0, b0, v1, a1 = _component_major_tables(group, kind)
     return _quats_cubic(t, rows, mapped, times, inv_dt, inv_step, uniform, v0, b0, v1, a1, block)
+
+
+# ---------------------------------------------------------------------------------------
+# Whole clips: floats (rest values and one sampled group) and quaternions in one call
+# ---------------------------------------------------------------------------------------
+# A player samples its clip through `Clip.evaluate`: the clip-level wrap, the rest values
+# of untracked floats, then each pack group through the entries above. At small batches
+# those Python steps and numpy calls cost several times the arithmetic (≈ 7.5 µs per
+# clip at N = 1, of which 1.5 µs compiled), so for the common shape of a clip — sampled
+# float tracks on consecutive columns in at most one group, every quaternion slot in one
+# group — `bind_clip` prepares the tables once and each call is one kernel.
+_NO_FLOATS = -1
+_SEG_ANGLE, _SEG_INV_SIN, _SEG_COT, _SEG_Q0, _SEG_Q1 = 0, 1, 2, 3, 7
+
+
+def _segment_table(group) -> np.ndarray:
+    """A LINEAR group's slerp tables as one (K-1, 11, g) array: per segment the angle,
+    1/sin, cot, then q0 and q1 component-major — a segment's data is contiguous."""
+    q0, q1 = _component_major_tables(group, _LINEAR)
+    return np.ascontiguousarray(np.concatenate(
+        [group.angles[:, None], group.inv_sin[:, None], group.cot[:, None], q0, q1], axis=1))
+
+
+@_jit
+def _wrap_cycle(t, start, end, tt_out) -> None:
+    """`Clip.wrap_times` for ``"cycle"`` into tt_out: t outside [start, end] becomes
+    start + ((t − start) mod duration) (numpy's and Python's float mod agree); with
+    duration ≤ 0 every time becomes start once any is outside."""
+    n = t.shape[0]
+    duration = end - start
+    if duration <= 0.0:
+        outside = False
+        for r in range(n):
+            if t[r] < start or t[r] > end:
+                outside = True
+        for r in range(n):
+            tt_out[r] = start if outside else t[r]
+        return
+    for r in range(n):
+        tt = t[r]
+        tt_out[r] = start + (tt - start) % duration if (tt < start or tt > end) else tt
+
+
+@_jit
+def _clip_kernel(meta, layout, rest, f_times, f_inv_dt, f_keys, f_table, q_times, q_inv_dt, q_keys_t, q_seg,
+                 t, rows, mapped, floats, quats_t) -> bool:
+    """One clip at times t into floats (B, M) and quats_t (4, B, N): the clip-level cycle
+    (``layout[0]``), rest values outside the float group's columns [c0, c0 + g), the float
+    group (kind ``layout[2]``, or none) and the quaternion group (kind ``layout[4]``),
+    each with its group kernel's arithmetic. False, nothing written, when shapes or rows
+    do not fit."""
+    n = t.shape[0]
+    cycle, c0, f_kind, f_uniform, q_kind, q_uniform = (layout[0] != 0, layout[1], layout[2], layout[3] != 0,
+                                                       layout[4], layout[5] != 0)
+    start, end, f_inv_step, q_inv_step = meta[0], meta[1], meta[2], meta[3]
+    m = floats.shape[1]
+    g = quats_t.shape[2]
+    gf = f_keys.shape[1] if f_kind != _NO_FLOATS else 0
+    if (floats.shape[0] != quats_t.shape[1] or m != rest.shape[0] or c0 + gf > m or g != q_keys_t.shape[2]
+            or (not mapped and floats.shape[0] != n) or not _rows_fit(n, rows, mapped, floats.shape[0])):
+        return False
+    tt_all = np.empty(n, dtype=np.float64)
+    if cycle:
+        _wrap_cycle(t, start, end, tt_all)
+    else:
+        tt_all[:] = t
+    w0 = np.empty(max(g, 1), dtype=quats_t.dtype)
+    w1 = np.empty(max(g, 1), dtype=quats_t.dtype)
+    h = np.empty(1, dtype=floats.dtype)
+    for r in range(n):
+        o = rows[r] if mapped else r
+        tt = tt_all[r]
+        # -- floats: rest values, then the sampled group's columns
+        for j in range(c0):
+            floats[o, j] = rest[j]
+        for j in range(c0 + gf, m):
+            floats[o, j] = rest[j]
+        if f_kind == _CONSTANT:
+            for j in range(gf):
+                floats[o, c0 + j] = f_keys[0, j]
+        elif f_kind == _STEP:
+            k = _step_key(tt, f_times, f_inv_dt, f_inv_step, f_uniform)
+            for j in range(gf):
+                floats[o, c0 + j] = f_keys[k, j]
+        elif f_kind == _LINEAR:
+            i, u = _locate(tt, f_times, f_inv_dt, f_inv_step, f_uniform)
+            h[0] = u
+            uu = h[0]                       # u in the table dtype, as `_floats_linear`
+            for j in range(gf):
+                floats[o, c0 + j] = f_table[i, 1, j] * uu + f_table[i, 0, j]
+        # -- quaternions
+        if q_kind == _CONSTANT:
+            for c in range(4):
+                for j in range(g):
+                    quats_t[c, o, j] = q_keys_t[0, c, j]
+        elif q_kind == _STEP:
+            k = _step_key(tt, q_times, q_inv_dt, q_inv_step, q_uniform)
+            for c in range(4):
+                for j in range(g):
+                    quats_t[c, o, j] = q_keys_t[k, c, j]
+        else:                               # LINEAR: `_cm_linear`'s arithmetic
+            i, u = _locate(tt, q_times, q_inv_dt, q_inv_step, q_uniform)
+            w0[0] = u
+            uu = w0[0]
+            seg = q_seg[i]
+            for j in range(g):
+                s, cs = _sin_cos(uu * seg[_SEG_ANGLE, j])
+                w1[j] = seg[_SEG_INV_SIN, j] * s
+                w0[j] = cs - seg[_SEG_COT, j] * s
+            for c in range(4):
+                for j in range(g):
+                    quats_t[c, o, j] = w0[j] * seg[_SEG_Q0 + c, j] + w1[j] * seg[_SEG_Q1 + c, j]
+    return True
+
+
+class ClipSampler:
+    """A clip's `_clip_kernel` with its tables bound: ``sampler(t, floats, quats, rows)``
+    is `Clip.evaluate(t, out=Pose(floats, quats), rows=rows)` for t float64 (T,) already
+    as given (the sampler applies the clip's cycle), floats (B, M) and quats (B, N, 4) a
+    view of a (4, B, N) buffer, both in the clip's dtype. Returns False, nothing
+    written, for any other case."""
+
+    __slots__ = ("dtype", "tables")
+
+    def __init__(self, dtype: np.dtype, tables: tuple):
+        self.dtype = dtype
+        self.tables = tables
+
+    def __call__(self, t: np.ndarray, floats: np.ndarray, quats: np.ndarray, rows: np.ndarray | None = None) -> bool:
+        dtype = self.dtype
+        quats_t = quats.transpose(2, 0, 1)
+        if not (quats_t.flags.c_contiguous and quats.dtype == dtype and floats.dtype == dtype
+                and floats.ndim == 2 and floats.flags.writeable and quats_t.flags.writeable
+                and type(t) is np.ndarray and t.dtype == _F64 and t.ndim == 1):
+            return False
+        if rows is None:
+            return _clip_kernel(*self.tables, t, _NO_ROWS, False, floats, quats_t)
+        if not (type(rows) is np.ndarray and rows.dtype == np.intp and rows.ndim == 1):
+            return False
+        return _clip_kernel(*self.tables, t, rows, True, floats, quats_t)
+
+
+_NO_TIMES = np.zeros(1, dtype=np.float64)
+_F64 = np.dtype(np.float64)
+
+
+def bind_clip(plan, cycle: tuple[float, float] | None) -> ClipSampler | None:
+    """A `ClipSampler` for a `graphrt.clip._SamplingPlan` (with `cycle` = the clip's
+    (start, end) when it cycles), or None when the plan is not of the shape it covers:
+    no Hermite tracks; sampled float tracks, if any, on consecutive columns in one
+    constant, STEP or LINEAR group; every quaternion slot in order in one constant, STEP
+    or LINEAR group; tables of float64 or float32."""
+    dtype = np.dtype(plan.dtype)
+    if plan.hermite is not None or dtype not in (np.float64, np.float32):
+        return None
+    quat_pack = plan.quat_pack
+    if not plan.quats_whole or len(quat_pack.groups) != 1:
+        return None
+    q_group = quat_pack.groups[0]
+    q_plan = _plan(q_group)
+    if q_plan is None or q_plan.kind == _CUBIC or q_group.keys.dtype != dtype:
+        return None
+    dummy2 = np.zeros((1, 1), dtype=dtype)
+    dummy3 = np.zeros((1, 1, 1), dtype=dtype)
+    f_kind, c0, f_times, f_inv_dt, f_inv_step, f_uniform = _NO_FLOATS, 0, _NO_TIMES, _NO_TIMES, 0.0, False
+    f_keys, f_table = dummy2, dummy3
+    if plan.sampled is not None:
+        groups = plan.sampled.groups
+        if plan.sampled_span is None or len(groups) != 1:
+            return None
+        f_plan = _plan(groups[0])
+        if f_plan is None or f_plan.kind == _CUBIC or groups[0].keys.dtype != dtype:
+            return None
+        f_kind, c0 = f_plan.kind, plan.sampled_span.start
+        f_times, f_inv_dt, f_inv_step, f_uniform = f_plan.times, f_plan.inv_dt, f_plan.inv_step, f_plan.uniform
+        f_keys = np.ascontiguousarray(groups[0].keys)
+        if f_plan.kind == _LINEAR:
+            f_table = groups[0].table
+    if q_plan.kind == _LINEAR:       # (keys only give the kernel the width g)
+        q_keys_t, q_seg = _component_major_tables(q_group, _LINEAR)[0][:1], _segment_table(q_group)
+    else:
+        q_keys_t, q_seg = _component_major_tables(q_group, q_plan.kind)[0], dummy3
+    start, end = cycle if cycle is not None else (0.0, 0.0)
+    meta = np.array([start, end, f_inv_step, q_plan.inv_step], dtype=np.float64)
+    layout = np.array([cycle is not None, c0, f_kind, f_uniform, q_plan.kind, q_plan.uniform], dtype=np.intp)
+    rest = np.array(plan.rest_floats, dtype=dtype)   # own writeable copy: one compiled signature
+    return ClipSampler(dtype, (meta, layout, rest, f_times, f_inv_dt, f_keys, f_table, q_plan.times, q_plan.inv_dt,
+                               q_keys_t, q_seg))
+
+
+# `Kernels` (graphrt.runtime.backend) has no field for the whole-clip entry yet: until it
+# does, `Clip.evaluate` finds it on the quaternion group entry it comes with.
+sample_quat_group.bind_clip = bind_clip
