@@ -565,3 +565,31 @@ def test_normalize_coefficients_kernel_through_the_backend():
     # Cases the kernel leaves to numpy: other dtypes, shapes that only broadcast.
     assert F.normalize_coefficients(c.astype(np.float32), w.astype(np.float32)) is None
     assert F.normalize_coefficients(c, w[:1]) is None
+
+
+def test_float32_polynomials_are_within_float32_rounding():
+    """The shorter float32 series of `sincos_half_pi` and `asin_half` (and so `acos01`)
+    stay within a few float32 ulps of libm."""
+    x = np.linspace(0.0, math.pi / 2, 2001).astype(np.float32)
+    got = np.array([M.sincos_half_pi(v) for v in x])
+    np.testing.assert_allclose(got[:, 0], np.sin(x.astype(np.float64)), rtol=0, atol=2.5e-7)
+    np.testing.assert_allclose(got[:, 1], np.cos(x.astype(np.float64)), rtol=0, atol=2.5e-7)
+    y = np.linspace(0.0, 0.5, 2001).astype(np.float32)
+    np.testing.assert_allclose([M.asin_half(v) for v in y], np.arcsin(y.astype(np.float64)), rtol=0, atol=1e-7)
+    c = np.linspace(0.0, 1.0, 2001).astype(np.float32)
+    np.testing.assert_allclose([M.acos01(v) for v in c], np.arccos(c.astype(np.float64)), rtol=0, atol=4e-7)
+    assert M.single(np.float32(1.0)) and not M.single(1.0)
+
+
+def test_additive_factors_within_one_and_beyond_agree():
+    """`additive` takes the cheaper sines on rows with |f| ≤ 1 and the reduced ones
+    elsewhere: both match the reference, also at the switch (|f| = 1 ± ulp)."""
+    layout = mixed_layout()
+    rng = np.random.default_rng(11)
+    for dtype in DTYPES:
+        f = np.array([1.0, -1.0, np.nextafter(1.0, 2.0), -np.nextafter(1.0, 2.0), 0.999, -3.5, 1.5, 0.0],
+                     dtype=dtype)
+        base, delta = (random_pose(layout, f.size, rng, dtype, "component-major") for _ in range(2))
+        out = buffer(layout, f.size, dtype, "component-major")
+        assert F.additive(layout, base, delta, f, out)
+        assert_pose_close(out, R._additive(layout, base, delta, f, R.new_like(base)), dtype)

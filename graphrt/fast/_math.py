@@ -13,7 +13,8 @@ arccos / atan2 from one arcsin polynomial. Helpers are inlined (``inline="always
 and branch-free (conditional expressions become selects), so the loops calling them
 have no libm call and LLVM vectorises them — numpy's own arccos/tan are SIMD, and the
 first version with scalar libm calls was 2.5× slower than numpy. They agree with numpy
-to ~3e-16 (float64).
+to ~3e-16 (float64). In float32 (`single`) the polynomials are shorter, their
+truncation below float32's rounding (≤ 1.3e-7 against libm, as the full ones).
 
 numba's on-disk cache keys a kernel on its own source file only, so a change here would
 leave kernels with stale inlined helpers: importing this module first calls
@@ -33,7 +34,7 @@ from . import refresh_kernel_cache
 
 refresh_kernel_cache()
 
-__all__ = ["JIT", "like", "wrap", "sincos", "sincos_half_pi", "slerp_weights", "qmul", "qpow", "sign",
+__all__ = ["JIT", "like", "single", "wrap", "sincos", "sincos_half_pi", "slerp_weights", "qmul", "qpow", "qpow_within_one", "sign",
            "geo_lerp", "acos01", "asin_half", "atan2_pos"]
 
 #: The options of every kernel and helper of graphrt.fast. With numba's default (Python)
@@ -57,6 +58,23 @@ def _like_impl(x, value):
 
         def impl(x, value):
             return target(value)
+        return impl
+    return None
+
+
+def single(x) -> bool:
+    """True when `x` is a float32 scalar. In compiled code a constant of the argument's
+    type, so ``if single(x):`` picks a float32 formula at compile time (no branch)."""
+    return isinstance(x, np.float32)
+
+
+@overload(single, inline="always")
+def _single_impl(x):
+    if isinstance(x, types.Float):
+        flag = x.bitwidth == 32
+
+        def impl(x):
+            return flag
         return impl
     return None
 
@@ -94,23 +112,31 @@ _C2 = 0.5
 @numba.njit(inline="always", **JIT)
 def sincos_half_pi(x):
     """``(sin x, cos x)`` for |x| ≤ π/2: Taylor polynomials to x¹⁹ and x²⁰ (truncation
-    error < 3e-16), in `x`'s float type. Branch-free, so loops calling it vectorise."""
+    error < 3e-16), in `x`'s float type; for float32 to x¹³ and x¹² (truncation < 7e-9,
+    below float32's rounding: 7 multiply-adds fewer). Branch-free, so loops calling it
+    vectorise."""
     x2 = x * x
-    s = like(x, _S19)
-    s = s * x2 + like(x, _S17)
-    s = s * x2 + like(x, _S15)
-    s = s * x2 + like(x, _S13)
+    if single(x):
+        s = like(x, _S13)
+    else:
+        s = like(x, _S19)
+        s = s * x2 + like(x, _S17)
+        s = s * x2 + like(x, _S15)
+        s = s * x2 + like(x, _S13)
     s = s * x2 + like(x, _S11)
     s = s * x2 + like(x, _S9)
     s = s * x2 + like(x, _S7)
     s = s * x2 + like(x, _S5)
     s = s * x2 + like(x, _S3)
     s = (s * x2) * x + x
-    c = like(x, _C20)
-    c = c * x2 + like(x, _C18)
-    c = c * x2 + like(x, _C16)
-    c = c * x2 + like(x, _C14)
-    c = c * x2 + like(x, _C12)
+    if single(x):
+        c = like(x, _C12)
+    else:
+        c = like(x, _C20)
+        c = c * x2 + like(x, _C18)
+        c = c * x2 + like(x, _C16)
+        c = c * x2 + like(x, _C14)
+        c = c * x2 + like(x, _C12)
     c = c * x2 + like(x, _C10)
     c = c * x2 + like(x, _C8)
     c = c * x2 + like(x, _C6)
@@ -164,13 +190,17 @@ _A12 = 0.028918495842234482
 
 @numba.njit(inline="always", **JIT)
 def asin_half(x):
-    """arcsin x for x in [0, 1/2]: ``x + x·y·P(y)``, y = x²."""
+    """arcsin x for x in [0, 1/2]: ``x + x·y·P(y)``, y = x²; float32 drops P's terms of
+    degree 9 to 12 (< 5e-9 at y = 1/4: within float32's rounding, 4 multiply-adds fewer)."""
     y = x * x
-    p = like(x, _A12)
-    p = p * y + like(x, _A11)
-    p = p * y + like(x, _A10)
-    p = p * y + like(x, _A9)
-    p = p * y + like(x, _A8)
+    if single(x):
+        p = like(x, _A8)
+    else:
+        p = like(x, _A12)
+        p = p * y + like(x, _A11)
+        p = p * y + like(x, _A10)
+        p = p * y + like(x, _A9)
+        p = p * y + like(x, _A8)
     p = p * y + like(x, _A7)
     p = p * y + like(x, _A6)
     p = p * y + like(x, _A5)
@@ -237,17 +267,40 @@ def qmul(aw, ax, ay, az, bw, bx, by, bz):
 
 
 @numba.njit(inline="always", **JIT)
+def _qpow_angle(w, x, y, z):
+    """``(sign of w, |v|, φ)`` of q = (w, v): φ = atan2(|v|, |w|), the half angle of ±q
+    with w ≥ 0, in [0, π/2]."""
+    vn = np.sqrt(x * x + y * y + z * z)
+    return np.copysign(like(w, 1.0), w), vn, atan2_pos(vn, abs(w))
+
+
+@numba.njit(inline="always", **JIT)
+def _qpow_scaled(sgn, vn, s, c, x, y, z, f):
+    """``(cos fφ, ±sin fφ · v/|v|)`` from s = sin fφ, c = cos fφ; ``sin fφ/|v| → f``
+    for |v| < 1e-12."""
+    k = f if vn < like(x, 1e-12) else np.divide(s, vn)
+    k = k * sgn
+    return c, k * x, k * y, k * z
+
+
+@numba.njit(inline="always", **JIT)
 def qpow(w, x, y, z, f):
     """``q^f = slerp(1, q, f)`` the short way for any real f (`kernels.qpow`): with half
     angle ``φ = atan2(|v|, |w|)``, ``(cos fφ, ±sin fφ · v/|v|)``, and ``sin fφ/|v| → f``
     for |v| < 1e-12."""
-    sgn = np.copysign(like(w, 1.0), w)
-    vn = np.sqrt(x * x + y * y + z * z)
-    half = atan2_pos(vn, abs(w))
+    sgn, vn, half = _qpow_angle(w, x, y, z)
     s, c = sincos(f * half)
-    k = f if vn < like(w, 1e-12) else np.divide(s, vn)
-    k = k * sgn
-    return c, k * x, k * y, k * z
+    return _qpow_scaled(sgn, vn, s, c, x, y, z, f)
+
+
+@numba.njit(inline="always", **JIT)
+def qpow_within_one(w, x, y, z, f):
+    """`qpow` for |f| ≤ 1: fφ then lies in [−π/2, π/2], where `sincos_half_pi` needs
+    no quadrant reduction (about 20 % of `qpow`'s cost; values agree with it to
+    rounding)."""
+    sgn, vn, half = _qpow_angle(w, x, y, z)
+    s, c = sincos_half_pi(f * half)
+    return _qpow_scaled(sgn, vn, s, c, x, y, z, f)
 
 
 @numba.njit(inline="always", **JIT)

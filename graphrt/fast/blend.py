@@ -41,7 +41,7 @@ import numpy as np
 
 from ..pose import Pose
 from ..runtime.layout import KIND_ANGLE, KIND_SCALE, PoseLayout
-from ._math import JIT, geo_lerp, qmul, qpow, sign, slerp_weights, wrap
+from ._math import JIT, geo_lerp, qmul, qpow, qpow_within_one, sign, slerp_weights, wrap
 
 __all__ = ["lerp_pose", "additive", "weighted_pose", "combine_part", "normalize_coefficients"]
 
@@ -150,12 +150,20 @@ def _additive_kernel(bf, df, bq, dq, f, lin, sca, of, oq):
                 dv = df[r, j]
                 # |d|^f·sign d; d = 1 (an unscaled delta) gives the base exactly without pow
                 of[r, j] = bf[r, j] if dv == 1.0 else bf[r, j] * (np.power(abs(dv), fr) * sign(dv))
-            for s in range(n):
-                pw, px, py, pz = qpow(dq[0, r, s], dq[1, r, s], dq[2, r, s], dq[3, r, s], fr)
-                powed[0, 0, s] = pw
-                powed[1, 0, s] = px
-                powed[2, 0, s] = py
-                powed[3, 0, s] = pz
+            if abs(fr) <= 1.0:          # the usual factor: the cheaper sines (`qpow_within_one`)
+                for s in range(n):
+                    pw, px, py, pz = qpow_within_one(dq[0, r, s], dq[1, r, s], dq[2, r, s], dq[3, r, s], fr)
+                    powed[0, 0, s] = pw
+                    powed[1, 0, s] = px
+                    powed[2, 0, s] = py
+                    powed[3, 0, s] = pz
+            else:
+                for s in range(n):
+                    pw, px, py, pz = qpow(dq[0, r, s], dq[1, r, s], dq[2, r, s], dq[3, r, s], fr)
+                    powed[0, 0, s] = pw
+                    powed[1, 0, s] = px
+                    powed[2, 0, s] = py
+                    powed[3, 0, s] = pz
             _qmul_row(bq, powed, 0, r, oq, n)
 
 
