@@ -16,7 +16,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from graphrt.clip import Clip, FloatTrack, Interpolation, QuatTrack
-from graphrt.fast.sampling import bind_clip, sample_float_group, sample_quat_group
+from graphrt.fast.sampling import _sin_cos, bind_clip, sample_float_group, sample_quat_group
 from graphrt.pose import Pose
 from graphrt.runtime.backend import kernels_for
 from graphrt.formats import bvh, gltf
@@ -498,3 +498,67 @@ def test_whole_clip_declines_outputs_it_does_not_cover():
         assert sampler(times, floats, quats, rows) is False
         assert np.isnan(floats).all() and np.isnan(quats).all()
     assert sampler(t, good.floats, good.quats, np.array([4, 0, 2])) is True
+
+
+@numba.njit
+def _sin_cos_of(x, s, c):
+    for i in range(x.shape[0]):
+        s[i], c[i] = _sin_cos(x[i])
+
+
+@pytest.mark.parametrize("dtype", DTYPES)
+def test_slerp_sine_and_cosine_polynomials(dtype):
+    """`_sin_cos` (economised polynomials of the half angle) against libm on the whole
+    slerp range [0, π/2], in the kernels' precision; exact at 0 (keys at key times)."""
+    x = np.concatenate([np.linspace(0.0, np.pi / 2, 200001), [1e-300, 1e-8, np.pi / 2]]).astype(dtype)
+    s, c = np.empty_like(x), np.empty_like(x)
+    _sin_cos_of(x, s, c)
+    tol = 1e-15 if dtype == np.float64 else 2e-7
+    x64 = x.astype(np.float64)
+    assert np.max(np.abs(s - np.sin(x64))) < tol and np.max(np.abs(c - np.cos(x64))) < tol
+    assert s[0] == 0.0 and c[0] == 1.0
+
+
+def _economised(series: list, degree: int, top: float) -> list:
+    """Chebyshev economisation in exact rationals: the power series `series` in x on
+    [0, top] cut to `degree` by subtracting multiples of the shifted Chebyshev
+    polynomials T*_n(x) = T_n(2x/top − 1) from its highest terms (how the coefficients
+    of `_sin_cos` were made)."""
+    from fractions import Fraction
+    top = Fraction(top)
+    c = [Fraction(v) for v in series]
+    t_prev, t_cur = [Fraction(1)], [Fraction(-1), 2 / top]          # T*_0, T*_1 in powers of x
+    shifted = [t_prev, t_cur]
+    while len(shifted) < len(c):                                       # T*_{n+1} = 2(2x/top − 1)T*_n − T*_{n−1}
+        lin = [Fraction(-2), 4 / top]
+        nxt = [Fraction(0)] * (len(t_cur) + 1)
+        for i, v in enumerate(t_cur):
+            nxt[i] += v * lin[0]
+            nxt[i + 1] += v * lin[1]
+        for i, v in enumerate(t_prev):
+            nxt[i] -= v
+        t_prev, t_cur = t_cur, nxt
+        shifted.append(t_cur)
+    while len(c) - 1 > degree:
+        n = len(c) - 1
+        a = c[n] / shifted[n][n]
+        c = [ci - a * ti for ci, ti in zip(c, shifted[n])][:n]
+    return c
+
+
+def test_sine_and_cosine_coefficients_are_the_economised_series():
+    from fractions import Fraction
+    from math import factorial, pi
+
+    import graphrt.fast.sampling as fs
+    top = (pi / 4) ** 2 * 1.000001            # h² up to (π/4)², a hair beyond
+    sin_h = [Fraction((-1) ** k, factorial(2 * k + 1)) for k in range(14)]      # sin(h)/h in h²
+    cos_h = [Fraction((-1) ** k, factorial(2 * k)) for k in range(14)]
+    cases = [(sin_h, 6, (fs._S1, fs._S2, fs._S3, fs._S4, fs._S5, fs._S6), np.float64),
+             (cos_h, 6, (fs._C1, fs._C2, fs._C3, fs._C4, fs._C5, fs._C6), np.float64),
+             (sin_h, 3, (fs._S1_32, fs._S2_32, fs._S3_32), np.float32),
+             (cos_h, 4, (fs._C1_32, fs._C2_32, fs._C3_32, fs._C4_32), np.float32)]
+    for series, degree, coefficients, dtype in cases:
+        want = [dtype(float(v)) for v in _economised(series, degree, top)]
+        assert want[0] == 1.0                  # the constant term rounds to 1: exact at 0
+        assert [dtype(v) for v in coefficients] == want[1:]
