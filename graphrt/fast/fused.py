@@ -153,21 +153,28 @@ def _clip_floats(c, k, tt, delta, has_delta, mover, r, h, dest):
 
 
 @numba.njit(inline="always", **JIT)
-def _slerp_keys(c, k, tt, w0, w1, dest):
-    """Clip k of tables `c` at time tt into `dest` (4, g): `_cm_linear`'s arithmetic."""
+def _slerp_weights(c, k, tt, w0, w1) -> int:
+    """The segment row of clip k at time tt and its slerp weights per slot in `w0`, `w1`
+    (`_cm_linear`'s arithmetic: u in the tables' dtype, polynomial sin/cos)."""
     lo, hi = c.t_off[k], c.t_off[k + 1]
     s0, s1 = c.seg_off[k], c.seg_off[k + 1]
     i, u = _locate(tt, c.times[lo:hi], c.inv_dt[s0:s1], c.inv_step[k], c.uniform[k])
     i += s0
     w0[0] = u
-    uu = w0[0]                     # u in the tables' dtype, as the per-op kernel has it
-    g = dest.shape[1]
-    for j in range(g):
+    uu = w0[0]
+    for j in range(w0.shape[0]):
         s, cs = _sin_cos(uu * c.angles[i, j])
         w1[j] = c.inv_sin[i, j] * s
         w0[j] = cs - c.cot[i, j] * s
+    return i
+
+
+@numba.njit(inline="always", **JIT)
+def _slerp_keys(c, k, tt, w0, w1, dest):
+    """Clip k of tables `c` at time tt into `dest` (4, g)."""
+    i = _slerp_weights(c, k, tt, w0, w1)
     for q in range(4):
-        for j in range(g):
+        for j in range(dest.shape[1]):
             dest[q, j] = w0[j] * c.q0[i, q, j] + w1[j] * c.q1[i, q, j]
 
 
@@ -187,7 +194,6 @@ def _weighted_clips_kernel(c, times, delta, has_delta, mover, e, used, heavy, li
     h = np.empty(1, dtype=of.dtype)
     qacc = np.empty((4, g), dtype=oq.dtype)
     qref = np.empty((4, g), dtype=oq.dtype)
-    qk = np.empty((4, g), dtype=oq.dtype)
     w0 = np.empty(g, dtype=oq.dtype)
     w1 = np.empty(g, dtype=oq.dtype)
     zero = e.dtype.type(0.0)
@@ -252,12 +258,26 @@ def _weighted_clips_kernel(c, times, delta, has_delta, mover, e, used, heavy, li
             if ek == zero:
                 continue
             if k == hk:
-                src = qref
-            else:
-                _slerp_keys(c, k, times[k, r], w0, w1, qk)
-                src = qk
+                for s in range(g):
+                    qw, qx, qy, qz = qref[0, s], qref[1, s], qref[2, s], qref[3, s]
+                    d = qw * qw
+                    d += qx * qx
+                    d += qy * qy
+                    d += qz * qz
+                    coef = np.copysign(ek, d)
+                    qacc[0, s] += coef * qw
+                    qacc[1, s] += coef * qx
+                    qacc[2, s] += coef * qy
+                    qacc[3, s] += coef * qz
+                continue
+            # Sampled and summed in one loop: the sample never leaves registers.
+            i = _slerp_weights(c, k, times[k, r], w0, w1)
             for s in range(g):
-                qw, qx, qy, qz = src[0, s], src[1, s], src[2, s], src[3, s]
+                a, b = w0[s], w1[s]
+                qw = a * c.q0[i, 0, s] + b * c.q1[i, 0, s]
+                qx = a * c.q0[i, 1, s] + b * c.q1[i, 1, s]
+                qy = a * c.q0[i, 2, s] + b * c.q1[i, 2, s]
+                qz = a * c.q0[i, 3, s] + b * c.q1[i, 3, s]
                 d = qw * qref[0, s]
                 d += qx * qref[1, s]
                 d += qy * qref[2, s]
