@@ -37,7 +37,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .advance import advance_scope, reset_players
+from .advance import distinct, advance_scope, reset_players
 from .events import ACTION, DONE, DROPPED, ENTER, EXIT, FINAL, PASSIVE, PENDING
 from .schedule import Action, Machine, Scope
 from .state import MAX_TRANSITIONS, NO_SOURCE, SNAPSHOT, Env, RuntimeState, state_phase, values
@@ -152,7 +152,7 @@ def process_events(st: RuntimeState) -> None:
             return
         fr = rows[fire_now]
         fm, ft = res_m[fire_now], res_t[fire_now]
-        for mid in np.unique(fm):
+        for mid in distinct(fm):
             sel = fm == mid
             r = fr[sel]
             I = log.cols["inst"][r]
@@ -187,7 +187,7 @@ def advance_current(st: RuntimeState, mid: int, inst: np.ndarray, T: np.ndarray)
     """Advance machine `mid`'s (new) current state for `inst` from offsets T to the end."""
     mach = st.graph.machines[mid]
     cur = st.cur[mid, inst]
-    for s in np.unique(cur):
+    for s in distinct(cur):
         sel = cur == s
         advance_scope(st, mach.states[int(s)].body, inst[sel], T[sel], np.zeros(int(sel.sum()), dtype=bool))
 
@@ -246,15 +246,31 @@ def event_transition(st: RuntimeState, mid: int, inst: np.ndarray, ev: np.ndarra
 def when_transition(st: RuntimeState, mid: int, inst: np.ndarray, T: np.ndarray) -> np.ndarray:
     mach = st.graph.machines[mid]
     table = mach.on_when
+    if inst.shape[0] == 1:
+        return _when_transition_one(st, mid, inst, T)
     cur = st.cur[mid, inst]
     out = np.full(inst.shape[0], -1, dtype=np.int64)
     for rank in range(table.shape[1]):
         cand = table[cur, rank]
         sel = (out < 0) & (cand >= 0)
-        if not sel.any():
+        if not np.count_nonzero(sel):
             break
         _accept(st, mid, cand, sel, inst, T, out)
     return out
+
+
+def _when_transition_one(st: RuntimeState, mid: int, inst: np.ndarray, T: np.ndarray) -> np.ndarray:
+    """`when_transition` for one instance, walking its state's row of the table in
+    Python (the same candidates in the same order, each condition evaluated as
+    `_accept` evaluates it): a handful of numpy calls on (1,) arrays fewer."""
+    mach = st.graph.machines[mid]
+    for t in mach.on_when[int(st.cur[mid, inst[0]])].tolist():
+        if t < 0:
+            break
+        tr = mach.transitions[t]
+        if tr.when is None or values(tr.when, Env(st, inst, mid, offset=T), 1)[0] != 0:
+            return np.array([t], dtype=np.int64)
+    return np.array([-1], dtype=np.int64)
 
 
 def _accept(st, mid, cand, sel, inst, time, out) -> None:
@@ -262,7 +278,7 @@ def _accept(st, mid, cand, sel, inst, time, out) -> None:
     mach = st.graph.machines[mid]
     cs = cand[sel]
     single = cs.shape[0] == 1
-    for t in (cs[0],) if single else np.unique(cs):
+    for t in (cs[0],) if single else distinct(cs):
         r = np.flatnonzero(sel) if single else np.flatnonzero(sel & (cand == t))
         tr = mach.transitions[int(t)]
         if tr.when is None:
@@ -280,7 +296,7 @@ def check_conditions(st: RuntimeState, mid: int, inst: np.ndarray, T: np.ndarray
         return
     tr = when_transition(st, mid, inst, T)
     fire_rows = tr >= 0
-    if not fire_rows.any():
+    if not np.count_nonzero(fire_rows):
         return
     limit = fire_rows & (st.count_tr[mid, inst] >= MAX_TRANSITIONS)
     if limit.any():
@@ -315,7 +331,7 @@ def fire(st: RuntimeState, mid: int, inst: np.ndarray, trs: np.ndarray, T: np.nd
     check the new states' conditions at T (which may fire more, up to the limit)."""
     mach = st.graph.machines[mid]
     event = np.broadcast_to(np.asarray(event), inst.shape)
-    for t in np.unique(trs):
+    for t in distinct(trs):
         sel = trs == t
         I, TT = inst[sel], T[sel]
         tr = mach.transitions[int(t)]
@@ -332,7 +348,7 @@ def settle(st: RuntimeState, mid: int, inst: np.ndarray, T: np.ndarray) -> None:
     check_conditions(st, mid, inst, T)
     mach = st.graph.machines[mid]
     cur = st.cur[mid, inst]
-    for s in np.unique(cur):
+    for s in distinct(cur):
         for child in st.graph.delivery.children.get((mid, int(s)), ()):
             sel = cur == s
             check_conditions(st, child, inst[sel], T[sel])
@@ -346,7 +362,7 @@ def switch(st: RuntimeState, mid: int, I: np.ndarray, T: np.ndarray, target: int
     D = g.delivery
     old = st.cur[mid, I].copy()
     prev_src = st.src[mid, I].copy()
-    for s in np.unique(old):
+    for s in distinct(old):
         sel = old == s
         exit_state(st, mid, I[sel], T[sel], int(s))
     if fade > 0:
@@ -372,14 +388,14 @@ def switch(st: RuntimeState, mid: int, I: np.ndarray, T: np.ndarray, target: int
         st.src[mid, I] = NO_SOURCE
         live = np.zeros(I.shape[0], dtype=bool)
     # Events the left state raised after T: host-only while it plays on, else dropped.
-    for s in np.unique(old):
+    for s in distinct(old):
         sel = old == s
         body = mach.states[int(s)].body
         _flag(st, I[sel & live], T[sel & live], body, PASSIVE)
         _flag(st, I[sel & ~live], T[sel & ~live], body, DROPPED)
     ps = prev_src >= 0
     if ps.any():
-        for s in np.unique(prev_src[ps]):
+        for s in distinct(prev_src[ps]):
             sel = prev_src == s
             _flag(st, I[sel], T[sel], mach.states[int(s)].body, DROPPED)
     enter_state(st, mid, I, T, np.full(I.shape[0], target), phase)
@@ -410,7 +426,7 @@ def exit_state(st: RuntimeState, mid: int, I: np.ndarray, T: np.ndarray, s: int)
     g = st.graph
     for child in g.delivery.children.get((mid, s), ()):
         cur = st.cur[child, I]
-        for cs in np.unique(cur):
+        for cs in distinct(cur):
             sel = cur == cs
             exit_state(st, child, I[sel], T[sel], int(cs))
         st.src[child, I] = NO_SOURCE
@@ -425,7 +441,7 @@ def enter_state(st: RuntimeState, mid: int, I: np.ndarray, T: np.ndarray, target
     """Enter `targets` (per instance) at T: on_enter, restart players, enter nested machines."""
     g = st.graph
     mach = g.machines[mid]
-    for s in np.unique(targets):
+    for s in distinct(targets):
         sel = targets == s
         J, TJ = I[sel], T[sel]
         state = mach.states[int(s)]
