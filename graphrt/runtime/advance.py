@@ -62,13 +62,28 @@ ALL = slice(None)
 @dataclass(frozen=True, eq=False)
 class AdvancePlan:
     """What `advance_scope` does for one scope: the loop block, the other unsynced
-    players one by one, the sync groups and the machines."""
+    players one by one, the sync groups and the machines. `silent`: only loop blocks
+    (no single players, no machines, every sync group a block), so advancing it raises
+    no events and one row's result does not depend on which other rows come along."""
 
     block: LoopBlock | None
     singles: tuple[int, ...]
     syncs: tuple[int, ...]
     machines: tuple[int, ...]
     sync_plans: tuple[SyncPlan, ...] = ()     # per entry of `syncs`
+    silent: bool = False
+    restart: "RestartPlan | None" = None
+
+
+@dataclass(frozen=True, eq=False)
+class RestartPlan:
+    """A scope's players restart (phase None) at constant clip times `times` (k, 1), the
+    times `reset_players` computes one by one, when none depends on the rows (a rate
+    expression deciding whether a non-looping player starts at its end): written as one
+    (k, n) block per state array. `players` indexes the player arrays like a loop block's."""
+
+    players: slice | np.ndarray
+    times: np.ndarray
 
 
 def _loops_plainly(p, clip) -> bool:
@@ -105,6 +120,30 @@ def _sync_plan(grp, scopes, players_, clips) -> SyncPlan:
                     d.reshape(-1, 1), 1.0 / d)
 
 
+def _start_time(p, clip) -> float | None:
+    """The clip time `reset_players` starts player p at (phase None), None when it
+    depends on the rows."""
+    d = clip.duration
+    if p.sync >= 0 and d > 0:
+        return float(np.mod(clip.sync_offset + 0.0 * d, d))
+    t = min(max(p.start, 0.0), max(d, 0.0))
+    if p.end != "loop" and p.start == 0.0 and d > 0:
+        if p.rate.fn is not None:
+            return None
+        if p.rate.const is not None and p.rate.const < 0:
+            return float(d)
+    return float(t)
+
+
+def _restart_plan(pids: list[int], players_, clips) -> RestartPlan | None:
+    times = [_start_time(players_[pid], clips[players_[pid].clip]) for pid in pids]
+    if not pids or any(t is None for t in times):
+        return None
+    consecutive = pids == list(range(pids[0], pids[0] + len(pids)))
+    index = slice(pids[0], pids[-1] + 1) if consecutive else np.array(pids, dtype=np.intp)
+    return RestartPlan(index, np.array(times).reshape(-1, 1))
+
+
 def build_advance_plans(scopes, players_, clips, syncs) -> tuple[AdvancePlan, ...]:
     """One `AdvancePlan` per scope (players_ and clips: the graph's `Player`s and
     `BoundClip`s)."""
@@ -115,8 +154,10 @@ def build_advance_plans(scopes, players_, clips, syncs) -> tuple[AdvancePlan, ..
         loop = [pid for pid in free if _plain_loop(players_[pid], clips[players_[pid].clip])]
         block = _block(loop, players_, clips) if loop else None
         singles = tuple(pid for pid in free if pid not in loop)
-        plans.append(AdvancePlan(block, singles, tuple(scope.syncs), tuple(scope.machines),
-                                 tuple(_sync_plan(syncs[gid], scopes, players_, clips) for gid in scope.syncs)))
+        sync_plans = tuple(_sync_plan(syncs[gid], scopes, players_, clips) for gid in scope.syncs)
+        silent = not singles and not scope.machines and all(sp.block is not None for sp in sync_plans)
+        plans.append(AdvancePlan(block, singles, tuple(scope.syncs), tuple(scope.machines), sync_plans, silent,
+                                 _restart_plan(list(scope.players), players_, clips)))
     return tuple(plans)
 
 
@@ -178,16 +219,32 @@ def advance_machine(st: RuntimeState, mid: int, rows: np.ndarray, start: np.ndar
             return
         if cur.shape[0] == 1:
             return
+        fading = src >= 0
+        sources = distinct(src[fading]) if np.count_nonzero(fading) else []
+        merged = ()
     else:
-        for s in distinct(cur):
+        fading = src >= 0
+        sources = distinct(src[fading]) if np.count_nonzero(fading) else []
+        states = distinct(cur)
+        # A silent state that is current on some rows and the fade source of others
+        # advances once over both (one pass instead of two; it logs nothing, so no
+        # event order can change). The others keep their order: current, then sources.
+        plans = st.graph.advance_plans
+        merged = [s for s in sources if s in states and plans[mach.states[s].body].silent]
+        for s in states:
+            if s in merged:
+                from_src = src == s
+                sel = (cur == s) | from_src
+                advance_scope(st, mach.states[s].body, rows[sel], start[sel], (passive | from_src)[sel])
+                continue
             sel = cur == s
             advance_scope(st, mach.states[s].body, rows[sel], start[sel], passive[sel])
-    fading = src >= 0
-    if np.count_nonzero(fading):
-        for s in distinct(src[fading]):
-            sel = src == s
-            advance_scope(st, mach.states[s].body, rows[sel], start[sel],
-                          np.ones(np.count_nonzero(sel), dtype=bool))
+    for s in sources:
+        if s in merged:
+            continue
+        sel = src == s
+        advance_scope(st, mach.states[s].body, rows[sel], start[sel],
+                      np.ones(np.count_nonzero(sel), dtype=bool))
 
 
 def distinct(states: np.ndarray) -> list[int]:
@@ -333,6 +390,20 @@ def reset_players(st: RuntimeState, scope_id: int, rows: np.ndarray, offset: np.
     scope = g.scopes[scope_id]
     for gid in scope.syncs:
         st.g_phase[gid, rows] = 0.0 if phase is None else phase
+    plan = g.advance_plans[scope_id].restart if phase is None else None
+    if plan is not None:
+        P = plan.players
+        key = (P, rows) if isinstance(P, slice) else np.ix_(P, rows)
+        st.p_time[key] = plan.times
+        st.p_loops[key] = 0
+        st.p_done[key] = False
+        st.p_rate[key] = 0.0
+        st.p_at[key] = offset
+        for pid in scope.players:
+            delta = st.p_delta.get(pid)
+            if delta is not None:
+                delta[rows] = 0.0
+        return
     for pid in scope.players:
         p = g.players[pid]
         clip = g.clips[p.clip]
