@@ -557,7 +557,8 @@ def test_normalize_coefficients_kernel_is_bit_for_bit(seed, batch, kk):
 
 
 def test_normalize_coefficients_kernel_through_the_backend():
-    kern = graphrt.runtime.backend.kernels_for("numba")
+    from graphrt.runtime.backend import kernels_for
+    kern = kernels_for("numba")
     c, w = random_coefficients(np.random.default_rng(7), 300, 9)
     with np.errstate(all="ignore"):
         got, want = R.normalize_coefficients(c, w, kern), R.normalize_coefficients(c, w)
@@ -593,3 +594,22 @@ def test_additive_factors_within_one_and_beyond_agree():
         out = buffer(layout, f.size, dtype, "component-major")
         assert F.additive(layout, base, delta, f, out)
         assert_pose_close(out, R._additive(layout, base, delta, f, R.new_like(base)), dtype)
+
+
+@settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), batch=st.integers(0, 90), kk=st.integers(0, 20),
+       dtype=st.sampled_from(DTYPES))
+def test_weight_plan_kernel_is_bit_for_bit(seed, batch, kk, dtype):
+    """e in the pose dtype, out weight, dead, used inputs and argmax (NaN rows included)."""
+    c, w = random_coefficients(np.random.default_rng(seed), batch, kk)
+    with np.errstate(all="ignore"):
+        want = R.weight_plan(c, w, dtype)
+        got = F.weight_plan(c, w, dtype)
+    assert got is not None
+    for g, x in zip(got[:3], want[:3]):
+        assert _bitwise_equal(g, x)
+    assert got[3] == want[3] and all(type(k) is int for k in got[3])
+    if want[4] is None:
+        assert got[4] is None
+    else:
+        assert got[4].dtype == want[4].dtype and np.array_equal(got[4], want[4])

@@ -43,7 +43,7 @@ from ..pose import Pose
 from ..runtime.layout import KIND_ANGLE, KIND_SCALE, PoseLayout
 from ._math import JIT, geo_lerp, qmul, qpow, qpow_within_one, sign, slerp_weights, wrap
 
-__all__ = ["lerp_pose", "additive", "weighted_pose", "combine_part", "normalize_coefficients"]
+__all__ = ["lerp_pose", "additive", "weighted_pose", "combine_part", "normalize_coefficients", "weight_plan"]
 
 _DTYPES = (np.dtype(np.float64), np.dtype(np.float32))
 
@@ -310,33 +310,71 @@ def _row_sum(x, r):
     return 0.0 + s
 
 
+@numba.njit(inline="always", **JIT)
+def _normalize_row(c, w, r, wc, e, re, out_w, dead):
+    """Row r of `blend.normalize_coefficients`: its e into row `re` of `e`, the output
+    weight and dead into row r; `wc` scratch for the row's clipped weights."""
+    kk = c.shape[1]
+    for k in range(kk):
+        # np.clip(x, 0, None): negatives and −0 become +0, NaN stays NaN
+        wk = w[r, k]
+        wk = 0.0 if wk <= 0.0 else wk
+        wc[k] = wk
+        ck = c[r, k]
+        e[re, k] = (0.0 if ck <= 0.0 else ck) * wk
+    total = _row_sum(e, re)
+    if total <= 0.0:                 # nothing asked for is present: share by weight
+        for k in range(kk):
+            e[re, k] = wc[k]
+        total = _row_sum(e, re)
+    gone = total <= 0.0
+    dead[r] = gone
+    div = 1.0 if gone else total
+    best = 0.0
+    for k in range(kk):
+        ek = e[re, k] / div
+        e[re, k] = ek
+        v = wc[k] if ek > 0.0 else 0.0
+        best = v if (k == 0 or v > best) else best
+    out_w[r] = best
+
+
 @numba.njit(**JIT)
 def _normalize_kernel(c, w, e, out_w, dead):
+    wc = np.empty(c.shape[1])
+    for r in range(c.shape[0]):
+        _normalize_row(c, w, r, wc, e, r, out_w, dead)
+
+
+@numba.njit(**JIT)
+def _weight_plan_kernel(c, w, ef, out_w, dead, heavy, used):
+    """`_normalize_kernel` with each row's e in a scratch row (no float64 (B, K) array
+    to allocate), written out in the pose dtype (`ef`); plus ``np.argmax`` per row (the
+    first largest; the first NaN if any) and the columns with a non-zero (or NaN) e."""
     rows, kk = c.shape
     wc = np.empty(kk)
+    e = np.empty((1, kk))
+    for k in range(kk):
+        used[k] = False
     for r in range(rows):
+        _normalize_row(c, w, r, wc, e, 0, out_w, dead)
+        nan = False
         for k in range(kk):
-            # np.clip(x, 0, None): negatives and −0 become +0, NaN stays NaN
-            wk = w[r, k]
-            wk = 0.0 if wk <= 0.0 else wk
-            wc[k] = wk
-            ck = c[r, k]
-            e[r, k] = (0.0 if ck <= 0.0 else ck) * wk
-        total = _row_sum(e, r)
-        if total <= 0.0:                 # nothing asked for is present: share by weight
-            for k in range(kk):
-                e[r, k] = wc[k]
-            total = _row_sum(e, r)
-        gone = total <= 0.0
-        dead[r] = gone
-        div = 1.0 if gone else total
-        best = 0.0
-        for k in range(kk):
-            ek = e[r, k] / div
-            e[r, k] = ek
-            v = wc[k] if ek > 0.0 else 0.0
-            best = v if (k == 0 or v > best) else best
-        out_w[r] = best
+            ek = e[0, k]
+            ef[r, k] = ek
+            used[k] |= ek != 0.0
+            nan |= ek != ek
+        hk = 0
+        if nan:                          # np.argmax: the first NaN
+            while e[0, hk] == e[0, hk]:
+                hk += 1
+        else:
+            best = e[0, 0] if kk else 0.0
+            for k in range(1, kk):
+                if e[0, k] > best:
+                    best = e[0, k]
+                    hk = k
+        heavy[r] = hk
 
 
 # ---------------------------------------------------------------------------------------
@@ -510,3 +548,22 @@ def normalize_coefficients(c: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np
     dead = np.empty(batch, dtype=np.bool_)
     _normalize_kernel(c, w, e, out_w, dead)
     return e, out_w, dead
+
+
+def weight_plan(c: np.ndarray, w: np.ndarray, dtype: np.dtype) -> tuple | None:
+    """`blend.weight_plan` in one pass: ``(coefficients in dtype, out_weight, dead,
+    used, heavy)``, equal bit for bit; None where `normalize_coefficients` declines or
+    for a dtype other than float32/float64."""
+    dtype = np.dtype(dtype)
+    if (c.ndim != 2 or c.shape != w.shape or c.dtype != np.float64 or w.dtype != np.float64
+            or c.shape[1] > 128 or dtype not in _DTYPES):
+        return None
+    batch, kk = c.shape
+    ef = np.empty((batch, kk), dtype=dtype)
+    out_w = np.empty(batch)
+    dead = np.empty(batch, dtype=np.bool_)
+    heavy = np.empty(batch, dtype=np.intp)
+    used = np.empty(kk, dtype=np.bool_)
+    _weight_plan_kernel(c, w, ef, out_w, dead, heavy, used.view(np.uint8))
+    cols = np.flatnonzero(used).tolist()
+    return ef, out_w, dead, cols, heavy if cols else None

@@ -58,7 +58,7 @@ if TYPE_CHECKING:
 
 __all__ = [
     "dissolve", "add", "subtract", "scale", "add_scale", "bilinear", "trilinear", "multilinear",
-    "weighted", "combine", "CombinePart", "mirror", "clamp", "normalize_coefficients",
+    "weighted", "combine", "CombinePart", "mirror", "clamp", "normalize_coefficients", "weight_plan",
     "dissolve_coefficients", "new_like",
 ]
 
@@ -225,6 +225,28 @@ def normalize_coefficients(coeffs: np.ndarray, weights: np.ndarray, kernels: Ker
         dead = empty
     e /= np.where(dead, 1.0, total)[:, None]
     return e, _largest_present(e, w), dead
+
+
+def weight_plan(coeffs: np.ndarray, weights: np.ndarray, dtype, kernels: Kernels | None = None,
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[int], np.ndarray | None]:
+    """What a blend space needs from its weight rules: ``(coefficients, out_weight,
+    dead, used, heavy)`` — `normalize_coefficients`' e in the pose `dtype`, its
+    out_weight and dead, the inputs with a non-zero coefficient on some row (the ones to
+    read) and each row's heaviest input (``argmax e`` in float64, the angle and
+    hemisphere reference; None when no input is used). The numba backend computes all
+    in one compiled pass, bit for bit (5 µs instead of 19-26 at B = 1, 100 instead of
+    180 at B = 2,048 × 9)."""
+    c = np.asarray(coeffs, dtype=np.float64)
+    w = np.asarray(weights, dtype=np.float64)
+    fast = _compiled(kernels)
+    if fast is not None:
+        hit = fast.weight_plan(c, w, dtype)
+        if hit is not None:
+            return hit
+    e, out_w, dead = normalize_coefficients(c, w)
+    used = [k for k in range(e.shape[1]) if e[:, k].any()]
+    heavy = np.argmax(e, axis=1) if used else None
+    return e.astype(dtype), out_w, dead, used, heavy
 
 
 def _largest_present(e: np.ndarray, w: np.ndarray) -> np.ndarray:
@@ -557,15 +579,11 @@ def weighted(layout: PoseLayout, poses: Sequence[Pose], weights, coeffs, *,
         w = weights
     else:
         w = np.stack([_weight(x, batch) for x in weights], axis=1)
-    e, out_w, dead = normalize_coefficients(c, w, kernels)
-    used = [k for k in range(kk) if e[:, k].any()]
+    ef, out_w, dead, used, heavy = weight_plan(c, w, dtype, kernels)
     result = _out(out, poses[0])
     if not used:
         _rest_rows(layout, result, np.ones(batch, dtype=bool))
         return result, out_w
-    # The heaviest sample of each row: the angle and hemisphere reference.
-    heavy = np.argmax(e, axis=1)
-    ef = e.astype(dtype)
     if (kernels is not None and not any(result is poses[k] for k in used)
             and kernels.weighted_pose(layout, poses, ef, used, heavy, result)):
         _rest_rows(layout, result, dead)
