@@ -139,15 +139,16 @@ class Clip:
         if self.wrap == "cycle":
             t = self.wrap_times(t)
         if rows is not None:
-            out.floats[rows] = plan.sample_floats(t, None, kernels)
+            plan.sample_floats_rows(t, out.floats, kernels, rows)
             if plan.quats_whole and out.quats.dtype == plan.dtype:
                 plan.quat_pack.sample(t, out.quats, kernels=kernels, rows=rows)
-            else:
+            elif self.quat_names:       # (a float-only clip: nothing to fill)
                 out.quats[rows] = plan.sample_quats(t, None, kernels)
             return out
         if out is not None and out.floats.dtype == dtype == plan.dtype and out.quats.dtype == dtype:
             plan.sample_floats(t, out.floats, kernels)
-            plan.sample_quats(t, out.quats, kernels)
+            if self.quat_names:         # (a float-only clip: nothing to fill)
+                plan.sample_quats(t, out.quats, kernels)
             return out
         floats = plan.sample_floats(t, None, kernels)
         quats = plan.sample_quats(t, None, kernels)
@@ -358,12 +359,13 @@ class _SamplingPlan:
         if self.hermite_is_all:
             if out is None:
                 return self.hermite.sample(t, kernels=kernels)
-            out[...] = self.hermite.sample(t, kernels=kernels)
+            if not self._hermite_into(t, out, kernels):
+                out[...] = self.hermite.sample(t, kernels=kernels)
             return out
         if out is None:
             out = np.empty((t.shape[0], self.num_floats), dtype=self.dtype)
         out[:] = self.rest_floats
-        if self.hermite is not None:
+        if self.hermite is not None and not self._hermite_into(t, out, kernels):
             out[:, self.hermite_cols] = self.hermite.sample(t, kernels=kernels)
         if self.sampled is not None:
             if self.sampled_span is not None:      # straight into those columns of `out`
@@ -371,6 +373,25 @@ class _SamplingPlan:
             else:
                 out[:, self.sampled_cols] = self.sampled.sample(t, kernels=kernels)
         return out
+
+    def sample_floats_rows(self, t: np.ndarray, out: np.ndarray, kernels, rows: np.ndarray) -> None:
+        """`sample_floats` at times t into rows `rows` of `out` (the other rows untouched)."""
+        if self.sampled is None and self.hermite is not None and getattr(kernels, "sample_hermite", None):
+            if not self.hermite_is_all:
+                out[rows] = self.rest_floats
+            if self._hermite_into(t, out, kernels, rows):
+                return
+        out[rows] = self.sample_floats(t, None, kernels)
+
+    def _hermite_into(self, t: np.ndarray, out: np.ndarray, kernels, rows: np.ndarray | None = None) -> bool:
+        """The Hermite channels straight into their columns of `out` (rows `rows`) by the
+        kernels' `sample_hermite` — no (T, n) result to scatter; False, `out` untouched,
+        when there is no such kernel or it leaves the case to numpy."""
+        fast = getattr(kernels, "sample_hermite", None)
+        if fast is None:
+            return False
+        columns = None if self.hermite_is_all else self.hermite_cols
+        return fast(self.hermite, t, out, rows=rows, columns=columns) is not None
 
     def sample_quats(self, t: np.ndarray, out: np.ndarray | None = None, kernels=None) -> np.ndarray:
         if self.quats_whole:       # every slot tracked, in order: the pack writes the result

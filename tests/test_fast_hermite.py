@@ -21,7 +21,7 @@ from hypothesis import strategies as st
 
 import graphrt
 from graphrt.clip import Extrapolation, FloatTrack
-from graphrt.fast.hermite import sample_hermite
+from graphrt.fast.hermite import bind_clip, sample_hermite
 from graphrt.hermite import HermitePack
 from graphrt.runtime.backend import kernels_for
 
@@ -309,3 +309,40 @@ def test_bound_clips_through_the_sampling_plan(clip_path, rig_path):
     assert_matches(pack, t)
     np.testing.assert_allclose(pack.sample(t, kernels=kernels_for("numba")), reference(pack, t),
                                rtol=1e-12, atol=1e-12)
+
+
+@pytest.mark.parametrize("dtype", [np.float64, np.float32])
+@pytest.mark.parametrize("cut", [False, True])
+def test_clip_evaluate_writes_hermite_channels_in_place(dtype, cut):
+    """`Clip.evaluate` with the kernels into a pose: the Hermite channels go straight
+    into their columns (rest values in the others, extra runtime columns included), also
+    into rows of a larger pose; the other rows stay as they were."""
+    rig = graphrt.load_rig(PROJECT / "graphs" / "rigs" / "humanoid.skel")
+    clip = graphrt.load_clip(PROJECT / "graphs" / "clips" / "walk.anim", rig=rig)
+    clip = clip.bind(rig, extra_floats=("mover.tx", "mover.velocity"))
+    if cut:                     # a cut cycles over its range: the kernel wraps the times
+        clip = clip.cut(clip.start + 0.2, clip.end - 0.1)
+    plan = clip._plan(np.dtype(dtype))
+    assert plan.hermite is not None and not plan.hermite_is_all and plan.sampled is None
+    kernels = kernels_for("numba")
+    t = np.concatenate([probe_times(clip.float_tracks, spans=3.0, n=60, seed=8), [clip.start, clip.end]])
+    rtol = 1e-12 if dtype == np.float64 else 1e-6
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        want = clip.evaluate(t, dtype=dtype)
+    n_q = len(clip.quat_names)
+    out = graphrt.pose.Pose(np.full((t.shape[0], len(clip.float_names)), np.nan, dtype=dtype),
+                            np.full((t.shape[0], n_q, 4), np.nan, dtype=dtype))
+    assert plan._hermite_into(t, out.floats.copy(), kernels)
+    assert bind_clip(plan, None) is not None
+    clip.evaluate(t, dtype=dtype, out=out, kernels=kernels)
+    np.testing.assert_allclose(out.floats, want.floats, rtol=rtol, atol=rtol)
+    np.testing.assert_array_equal(out.quats, want.quats)
+    rows = np.random.default_rng(2).permutation(3 * t.shape[0])[:t.shape[0]].astype(np.intp)
+    big = graphrt.pose.Pose(np.full((3 * t.shape[0], len(clip.float_names)), np.nan, dtype=dtype),
+                            np.full((3 * t.shape[0], n_q, 4), np.nan, dtype=dtype))
+    clip.evaluate(t, dtype=dtype, out=big, kernels=kernels, rows=rows)
+    np.testing.assert_allclose(big.floats[rows], want.floats, rtol=rtol, atol=rtol)
+    np.testing.assert_array_equal(big.quats[rows], want.quats)
+    others = np.setdiff1d(np.arange(3 * t.shape[0]), rows)
+    assert np.isnan(big.floats[others]).all() and np.isnan(big.quats[others]).all()

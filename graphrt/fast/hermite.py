@@ -27,6 +27,9 @@ rounding depends on them):
 
 Arithmetic is float64 (Hermite packs are float64); the output may be float64 or
 float32 (rounded once on the store, as numpy's assignment into a float32 array).
+
+`bind_clip(plan, cycle)` binds a whole clip of Hermite tracks (its cycle, rest values and
+rest quaternions around the pack) as one kernel call for `Clip.evaluate`.
 """
 from __future__ import annotations
 
@@ -37,6 +40,7 @@ import numpy as np
 
 from ..hermite import _BOUNCE, _CLAMP, HermitePack
 from ._math import JIT
+from .sampling import _wrap_cycle
 
 __all__ = ["sample_hermite"]
 
@@ -283,3 +287,56 @@ def sample_hermite(pack: HermitePack, t: np.ndarray, out: np.ndarray | None = No
                     tables.flat_vals, out):
         return out
     return None
+
+
+# ---------------------------------------------------------------------------------------
+# Whole clips: rest values, every Hermite channel and quaternions at rest in one call
+# ---------------------------------------------------------------------------------------
+@_jit
+def _clip_kernel(meta, rest, rest_cols, rest_quats_t, columns, ks_int, ks_real, keys, ch_int, ch_real, coef,
+                 flat_cols, flat_vals, t, rows, mapped, floats, quats_t) -> bool:
+    """A clip of Hermite float tracks at times t into floats (B, M) and quats_t (4, B, N):
+    the clip-level cycle (``meta[0]``, over [meta[1], meta[2]]), the pack's channels into
+    their `columns` by `_sample_pack`, the rest values on `rest_cols` and the rest
+    quaternions. False, nothing written, when shapes or rows do not fit."""
+    n = t.shape[0]
+    if (floats.shape[0] != quats_t.shape[1] or floats.shape[1] != rest.shape[0]
+            or quats_t.shape[2] != rest_quats_t.shape[1] or (not mapped and floats.shape[0] != n)):
+        return False
+    tt = np.empty(n)
+    if meta[0] != 0.0:
+        _wrap_cycle(t, meta[1], meta[2], tt)
+    else:
+        tt[:] = t
+    if not _sample_pack(tt, rows, mapped, columns, True, ks_int, ks_real, keys, ch_int, ch_real, coef, flat_cols,
+                        flat_vals, floats):
+        return False
+    for r in range(n):
+        o = rows[r] if mapped else r
+        for j in range(rest_cols.shape[0]):
+            floats[o, rest_cols[j]] = rest[rest_cols[j]]
+        for c in range(4):
+            for j in range(quats_t.shape[2]):
+                quats_t[c, o, j] = rest_quats_t[c, j]
+    return True
+
+
+def bind_clip(plan, cycle: tuple[float, float] | None):
+    """A `graphrt.fast.sampling.ClipSampler` for a `graphrt.clip._SamplingPlan` whose
+    floats are Hermite tracks only (no sampled ones) and whose quaternion slots are all at
+    rest (no quaternion tracks); None otherwise. `cycle`: the clip's (start, end) when it
+    cycles."""
+    from .sampling import ClipSampler
+    if plan.hermite is None or plan.sampled is not None or plan.quat_pack is not None:
+        return None
+    dtype = np.dtype(plan.dtype)
+    tables = _tables(plan.hermite)
+    columns = np.array(plan.hermite_cols, dtype=np.intp)
+    rest_cols = np.setdiff1d(np.arange(plan.num_floats), columns).astype(np.intp)
+    start, end = cycle if cycle is not None else (0.0, 0.0)
+    meta = np.array([cycle is not None, start, end], dtype=np.float64)
+    rest = np.array(plan.rest_floats, dtype=dtype)
+    rest_quats_t = np.ascontiguousarray(np.asarray(plan.rest_quats, dtype=dtype).T)     # (4, N)
+    return ClipSampler(dtype, _clip_kernel, (meta, rest, rest_cols, rest_quats_t, columns, tables.ks_int,
+                                             tables.ks_real, tables.keys, tables.ch_int, tables.ch_real,
+                                             tables.coef, tables.flat_cols, tables.flat_vals))

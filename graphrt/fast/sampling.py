@@ -684,16 +684,19 @@ def _clip_kernel(meta, layout, rest, f_times, f_inv_dt, f_keys, f_table, q_times
 
 
 class ClipSampler:
-    """A clip's `_clip_kernel` with its tables bound: ``sampler(t, floats, quats, rows)``
-    is `Clip.evaluate(t, out=Pose(floats, quats), rows=rows)` for t float64 (T,) already
-    as given (the sampler applies the clip's cycle), floats (B, M) and quats (B, N, 4) a
-    view of a (4, B, N) buffer, both in the clip's dtype. Returns False, nothing
-    written, for any other case."""
+    """A whole-clip kernel with its tables bound: ``sampler(t, floats, quats, rows)`` is
+    `Clip.evaluate(t, out=Pose(floats, quats), rows=rows)` for t float64 (T,) as given
+    (the kernel applies the clip's cycle), floats (B, M) and quats (B, N, 4) a view of a
+    (4, B, N) buffer, both in the clip's dtype. Returns False, nothing written, for any
+    other case. The kernel is called as ``kernel(*tables, t, rows, mapped, floats,
+    quats_t)`` with quats_t the (4, B, N) buffer (`_clip_kernel`, or
+    `graphrt.fast.hermite._clip_kernel` for Hermite clips)."""
 
-    __slots__ = ("dtype", "tables")
+    __slots__ = ("dtype", "kernel", "tables")
 
-    def __init__(self, dtype: np.dtype, tables: tuple):
+    def __init__(self, dtype: np.dtype, kernel, tables: tuple):
         self.dtype = dtype
+        self.kernel = kernel
         self.tables = tables
 
     def __call__(self, t: np.ndarray, floats: np.ndarray, quats: np.ndarray, rows: np.ndarray | None = None) -> bool:
@@ -704,10 +707,10 @@ class ClipSampler:
                 and type(t) is np.ndarray and t.dtype == _F64 and t.ndim == 1):
             return False
         if rows is None:
-            return _clip_kernel(*self.tables, t, _NO_ROWS, False, floats, quats_t)
+            return self.kernel(*self.tables, t, _NO_ROWS, False, floats, quats_t)
         if not (type(rows) is np.ndarray and rows.dtype == np.intp and rows.ndim == 1):
             return False
-        return _clip_kernel(*self.tables, t, rows, True, floats, quats_t)
+        return self.kernel(*self.tables, t, rows, True, floats, quats_t)
 
 
 _NO_TIMES = np.zeros(1, dtype=np.float64)
@@ -719,10 +722,14 @@ def bind_clip(plan, cycle: tuple[float, float] | None) -> ClipSampler | None:
     (start, end) when it cycles), or None when the plan is not of the shape it covers:
     no Hermite tracks; sampled float tracks, if any, on consecutive columns in one
     constant, STEP or LINEAR group; every quaternion slot in order in one constant, STEP
-    or LINEAR group; tables of float64 or float32."""
+    or LINEAR group; tables of float64 or float32. Clips of Hermite float tracks only
+    (and quaternions at rest) go to `graphrt.fast.hermite.bind_clip`."""
     dtype = np.dtype(plan.dtype)
-    if plan.hermite is not None or dtype not in (np.float64, np.float32):
+    if dtype not in (np.float64, np.float32):
         return None
+    if plan.hermite is not None:
+        from .hermite import bind_clip as bind_hermite_clip
+        return bind_hermite_clip(plan, cycle)
     quat_pack = plan.quat_pack
     if not plan.quats_whole or len(quat_pack.groups) != 1:
         return None
@@ -754,8 +761,8 @@ def bind_clip(plan, cycle: tuple[float, float] | None) -> ClipSampler | None:
     meta = np.array([start, end, f_inv_step, q_plan.inv_step], dtype=np.float64)
     layout = np.array([cycle is not None, c0, f_kind, f_uniform, q_plan.kind, q_plan.uniform], dtype=np.intp)
     rest = np.array(plan.rest_floats, dtype=dtype)   # own writeable copy: one compiled signature
-    return ClipSampler(dtype, (meta, layout, rest, f_times, f_inv_dt, f_keys, f_table, q_plan.times, q_plan.inv_dt,
-                               q_keys_t, q_seg))
+    return ClipSampler(dtype, _clip_kernel, (meta, layout, rest, f_times, f_inv_dt, f_keys, f_table, q_plan.times,
+                                             q_plan.inv_dt, q_keys_t, q_seg))
 
 
 # `Kernels` (graphrt.runtime.backend) has no field for the whole-clip entry yet: until it
