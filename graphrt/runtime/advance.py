@@ -73,6 +73,9 @@ class AdvancePlan:
     sync_plans: tuple[SyncPlan, ...] = ()     # per entry of `syncs`
     silent: bool = False
     restart: "RestartPlan | None" = None
+    # The scope's one sync group (a block) and its loop block as one block, sync members
+    # first, when their player ids run on: one (k, n) advance instead of two.
+    fused: LoopBlock | None = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -144,6 +147,16 @@ def _restart_plan(pids: list[int], players_, clips) -> RestartPlan | None:
     return RestartPlan(index, np.array(times).reshape(-1, 1))
 
 
+def _fused_block(block: LoopBlock | None, sync_plans: tuple[SyncPlan, ...]) -> LoopBlock | None:
+    if block is None or len(sync_plans) != 1 or sync_plans[0].block is None:
+        return None
+    a, b = sync_plans[0].block, block
+    if not (isinstance(a.players, slice) and isinstance(b.players, slice) and a.players.stop == b.players.start):
+        return None
+    return LoopBlock(slice(a.players.start, b.players.stop), np.vstack([a.rates, b.rates]),
+                     np.vstack([a.durations, b.durations]), np.vstack([a.inverse, b.inverse]))
+
+
 def build_advance_plans(scopes, players_, clips, syncs) -> tuple[AdvancePlan, ...]:
     """One `AdvancePlan` per scope (players_ and clips: the graph's `Player`s and
     `BoundClip`s)."""
@@ -157,7 +170,8 @@ def build_advance_plans(scopes, players_, clips, syncs) -> tuple[AdvancePlan, ..
         sync_plans = tuple(_sync_plan(syncs[gid], scopes, players_, clips) for gid in scope.syncs)
         silent = not singles and not scope.machines and all(sp.block is not None for sp in sync_plans)
         plans.append(AdvancePlan(block, singles, tuple(scope.syncs), tuple(scope.machines), sync_plans, silent,
-                                 _restart_plan(list(scope.players), players_, clips)))
+                                 _restart_plan(list(scope.players), players_, clips),
+                                 _fused_block(block, sync_plans)))
     return tuple(plans)
 
 
@@ -170,10 +184,18 @@ def advance_scope(st: RuntimeState, scope_id: int, rows: np.ndarray, start: np.n
     g = st.graph
     plan = g.advance_plans[scope_id]
     env = Env(st, rows, g.scopes[scope_id].machine, offset=start) if plan.singles or plan.syncs else None
-    for gid, sp in zip(plan.syncs, plan.sync_plans):
-        _advance_sync(st, gid, rows, start, passive, env, sp)
-    if plan.block is not None:
-        _advance_block(st, plan.block, rows, start)
+    if plan.fused is not None:
+        sp = plan.sync_plans[0]
+        k = sp.durations.shape[0]
+        rates = np.empty((plan.fused.durations.shape[0], rows.shape[0]))
+        rates[:k] = _sync_rates(st, plan.syncs[0], env, rows.shape[0], sp)
+        rates[k:] = plan.block.rates
+        _advance_block(st, plan.fused, rows, start, rates)
+    else:
+        for gid, sp in zip(plan.syncs, plan.sync_plans):
+            _advance_sync(st, gid, rows, start, passive, env, sp)
+        if plan.block is not None:
+            _advance_block(st, plan.block, rows, start)
     if plan.singles:
         for pid in plan.singles:
             _advance_player(st, pid, rows, start, passive, _player_rate(g.players[pid], env, rows.shape[0]))
@@ -284,12 +306,21 @@ def _advance_player(st: RuntimeState, pid: int, rows: np.ndarray, start: np.ndar
 
 def _advance_sync(st: RuntimeState, gid: int, rows: np.ndarray, start: np.ndarray,
                   passive: np.ndarray, env: Env, plan: SyncPlan | None = None) -> None:
-    """Phase-lock a sync group: each member plays at rᵢ = rate·dᵢ·Σ ŵⱼ/dⱼ
-    (`graphrt.runtime.sync`), the lecture's formulas for two players; the group rate
-    is the weight-blended rate of the members (1 unless they say otherwise)."""
+    """Phase-lock a sync group: each member plays at its `_sync_rates` rate."""
+    rates = _sync_rates(st, gid, env, rows.shape[0], plan)
+    if plan is not None and plan.block is not None:
+        _advance_block(st, plan.block, rows, start, rates)
+        return
+    for k, pid in enumerate(st.graph.syncs[gid].players):
+        _advance_player(st, pid, rows, start, passive, rates[k])
+
+
+def _sync_rates(st: RuntimeState, gid: int, env: Env, n: int, plan: SyncPlan | None) -> np.ndarray:
+    """(members, n) rates rᵢ = rate·dᵢ·Σ ŵⱼ/dⱼ (`graphrt.runtime.sync`), the lecture's
+    formulas for two players; the group rate is the weight-blended rate of the members
+    (1 unless they say otherwise)."""
     g = st.graph
     grp = g.syncs[gid]
-    n = rows.shape[0]
     if plan is not None and plan.columns is not None:
         w = blendspace_weights(g.scopes[grp.scope].ops[grp.driver], env, n)
         if plan.columns is not ALL:
@@ -298,24 +329,17 @@ def _advance_sync(st: RuntimeState, gid: int, rows: np.ndarray, start: np.ndarra
         w = sync_weights(st, gid, env, n)
     total = w.sum(axis=1)
     if plan is not None and plan.unit_rate:
-        if plan.block is not None and plan.inverse is not None and (total > 0).all():
+        if plan.inverse is not None and (total > 0).all():
             # The common case in fewer numpy calls, the same operations: weights are ≥ 0
             # and every row weighs something, so the table's normalisation is w / total
             # and the member rates are dᵢ·(ŵ @ 1/d) (rate 1).
-            pr = (w / total[:, None]) @ plan.inverse
-            _advance_block(st, plan.block, rows, start, plan.durations * pr)
-            return
+            return plan.durations * ((w / total[:, None]) @ plan.inverse)
         rate = 1.0      # Σ wᵢ·1 / Σ wᵢ is exactly 1, and 1 where every weight is 0
     else:
         rates = np.stack([_player_rate(g.players[pid], env, n) for pid in grp.players], axis=1)
         rate = np.where(total > 0, (w * rates).sum(axis=1) / np.where(total > 0, total, 1.0), rates[:, 0])
     w = np.where(total[:, None] > 0, w, 1.0)
-    member_rates = g.sync_tables[gid].rates(w, rate)
-    if plan is not None and plan.block is not None:
-        _advance_block(st, plan.block, rows, start, member_rates.T)
-        return
-    for k, pid in enumerate(grp.players):
-        _advance_player(st, pid, rows, start, passive, member_rates[:, k])
+    return g.sync_tables[gid].rates(w, rate).T
 
 
 def _player_rate(p, env: Env, n: int) -> np.ndarray:
