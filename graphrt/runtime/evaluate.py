@@ -24,8 +24,8 @@ A machine op evaluates the body of each state that is current or a live fade sou
 for some of its rows, each body once on the union of those rows, then cross-dissolves
 fading rows from the source (or the frozen snapshot) to the current state.
 
-Speed (docs/performance.md): the root scope runs in chunks of `ROOT_CHUNK` instances
-(cache-resident, identical results). Every op writes into a buffer kept in the runtime
+Speed (docs/performance.md): the root scope runs in equal chunks of at most
+`ROOT_CHUNK` instances (bounded buffers, identical results). Every op writes into a buffer kept in the runtime
 state from frame to frame (`_buffer`: one per op, player and machine) instead of fresh
 arrays, whose page faults cost more than the copies. The root's result is the one new
 pose per update (a Frame owns its arrays): it is allocated first and handed down as
@@ -45,12 +45,14 @@ from .schedule import MachineOp, PlayerOp, PoseOp
 from .state import NO_SOURCE, SNAPSHOT, Env, RuntimeState, values
 
 
-ROOT_CHUNK = 2048
-"""The root scope is evaluated in chunks of at most this many instances. Every op is
-row-wise, so chunks give the same result bit for bit; each chunk's arrays (a pose of
-2,048 × 64 quaternions is 2 MB in float32) stay in the caches, which measured about a
-fifth faster at N = 10,000 than one pass over the whole batch, while the Python cost per
-chunk stays small against the arithmetic (docs/performance.md)."""
+ROOT_CHUNK = 4096
+"""The root scope is evaluated in equal chunks of at most this many instances. Every op
+is row-wise, so chunks give the same result bit for bit; chunks bound the frame buffers
+(about 15 KB per instance of a chunk in float64, so ≤ 61 MB whatever N) and keep them
+nearer the caches, while each chunk pays the Python walk of the schedule once. Since
+blend spaces of clips run fused (no K input buffers), larger chunks won: N = 10,000
+float32 2048 → 4096 about 4 % faster, 8192 about 7 %, N = 100,000 even
+(docs/performance.md)."""
 
 
 def evaluate_scope(st: RuntimeState, scope_id: int, rows: np.ndarray) -> tuple[Pose, np.ndarray]:
@@ -69,8 +71,9 @@ def evaluate_scope(st: RuntimeState, scope_id: int, rows: np.ndarray) -> tuple[P
         _place(out, pose)
         return out, w
     weight = np.empty(n)
-    for a in range(0, n, ROOT_CHUNK):
-        b = min(a + ROOT_CHUNK, n)
+    size = -(-n // -(-n // ROOT_CHUNK))     # equal chunks: no small remainder paying a whole walk
+    for a in range(0, n, size):
+        b = min(a + size, n)
         dest = Pose(out.floats[a:b], out.quats[a:b])
         pose, w, _ = _evaluate_scope(st, scope_id, rows[a:b], dest)
         _place(dest, pose)
