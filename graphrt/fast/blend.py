@@ -386,12 +386,15 @@ def _same(dtype: np.dtype, *arrays: np.ndarray) -> bool:
 
 
 def _poses_ok(dtype: np.dtype, *poses: Pose) -> bool:
+    """All poses have the first one's shapes and `dtype` (one of the supported two).
+    Plain loops: this runs before every kernel call, where a generator cost 1 µs."""
+    if dtype not in _DTYPES:
+        return False
     first = poses[0]
     shape_f, shape_q = first.floats.shape, first.quats.shape
     for p in poses:
-        if p.floats.shape != shape_f or p.quats.shape != shape_q:
-            return False
-        if not _same(dtype, p.floats, p.quats):
+        f, q = p.floats, p.quats
+        if f.shape != shape_f or q.shape != shape_q or f.dtype != dtype or q.dtype != dtype:
             return False
     return True
 

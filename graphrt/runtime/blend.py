@@ -64,6 +64,12 @@ __all__ = [
 
 Weights = "np.ndarray | float"
 
+# np.clip without its two Python layers (about 1.5 µs a call on small arrays): for
+# ``np.clip(x, lo, None)`` it calls ``np.maximum(x, lo)``, for both bounds the clip ufunc,
+# so these give the same results bit for bit.
+_clip = getattr(getattr(np, "_core", None), "umath", None)
+_clip = getattr(_clip, "clip", None) or np.clip
+
 
 # -- small helpers ------------------------------------------------------------------------
 
@@ -92,7 +98,7 @@ def _vec(x, batch: int, dtype) -> np.ndarray:
 
 def _unit(x, batch: int, dtype) -> np.ndarray:
     v = _vec(x, batch, dtype)
-    return np.clip(v, 0.0, 1.0)
+    return _clip(v, 0.0, 1.0)
 
 
 def _copy_rows(dst: Pose, src: Pose, rows: np.ndarray) -> None:
@@ -209,8 +215,8 @@ def normalize_coefficients(coeffs: np.ndarray, weights: np.ndarray, kernels: Ker
         hit = fast.normalize_coefficients(c, w)
         if hit is not None:
             return hit
-    w = np.clip(w, 0.0, None)
-    e = np.clip(c, 0.0, None)
+    w = np.maximum(w, 0.0)
+    e = np.maximum(c, 0.0)
     if e.shape == w.shape:
         e *= w                       # in place: each (B, K) temporary costs page faults at large B
     else:
@@ -281,9 +287,9 @@ def dissolve_coefficients(wa, wb, t) -> tuple[np.ndarray, np.ndarray, np.ndarray
     factor (``t`` itself where both weights are equal and non-zero), the output weight
     and the rows that output the rest pose (both weights 0). A stopped input drops out
     whatever t is: ``dissolve(a, 1, b, 0, t) == a``."""
-    t = np.clip(np.asarray(t, dtype=np.float64), 0.0, 1.0)
-    wa = np.clip(np.asarray(wa, dtype=np.float64), 0.0, None)
-    wb = np.clip(np.asarray(wb, dtype=np.float64), 0.0, None)
+    t = _clip(np.asarray(t, dtype=np.float64), 0.0, 1.0)
+    wa = np.maximum(np.asarray(wa, dtype=np.float64), 0.0)
+    wb = np.maximum(np.asarray(wb, dtype=np.float64), 0.0)
     t, wa, wb = np.broadcast_arrays(t, wa, wb)
     ea = (1.0 - t) * wa
     eb = t * wb
@@ -314,7 +320,7 @@ def dissolve(layout: PoseLayout, a: Pose, wa, b: Pose, wb, t, *, out: Pose | Non
     batch, dtype = a.batch, a.floats.dtype
     result = _out(out, a)
     if wa is None and wb is None:
-        t_eff = np.clip(_vec(t, batch, dtype), 0.0, 1.0)
+        t_eff = _clip(_vec(t, batch, dtype), 0.0, 1.0)
         _lerp_pose(layout, a, b, t_eff, result, kernels=kernels)
         return result, np.ones(batch)
     wa_v, wb_v = _weight(wa, batch), _weight(wb, batch)
@@ -324,7 +330,7 @@ def dissolve(layout: PoseLayout, a: Pose, wa, b: Pose, wb, t, *, out: Pose | Non
         # Both present with the same weight on every row (a fade between playing
         # players): `dissolve_coefficients` gives t itself and weight w there, unless t is
         # NaN (weight 0); 4 numpy calls instead of 25.
-        t_eff = np.clip(t64, 0.0, 1.0)
+        t_eff = _clip(t64, 0.0, 1.0)
         if t_eff.min() >= 0.0:           # False for a NaN
             _lerp_pose(layout, a, b, t_eff.astype(dtype), result, kernels=kernels)
             return result, w_both
@@ -339,7 +345,7 @@ def _weight(w, batch: int) -> np.ndarray:
     """A (B,) float64 weight array; None means present (1)."""
     if w is None:
         return np.ones(batch)
-    return np.clip(_vec(w, batch, np.float64), 0.0, None)
+    return np.maximum(_vec(w, batch, np.float64), 0.0)
 
 
 #: A weight at least this large keeps ``(1 − t)·w + t·w`` above 0 for every t in [0, 1]
@@ -511,7 +517,7 @@ def multilinear(layout: PoseLayout, poses: Sequence[Pose], weights: Sequence, fa
     if len(poses) != n or len(weights) != n:
         raise ValueError(f"{d} factors need {n} corner poses and weights, got {len(poses)} and {len(weights)}")
     batch, dtype = poses[0].batch, poses[0].floats.dtype
-    f = [np.clip(_vec(x, batch, np.float64), 0.0, 1.0) for x in factors]
+    f = [_clip(_vec(x, batch, np.float64), 0.0, 1.0) for x in factors]
     w = [_weight(x, batch) for x in weights]
     coeff = np.ones((batch, n))
     for i in range(n):
@@ -703,7 +709,7 @@ def combine(layout: PoseLayout, base: Pose | None, wbase, parts: Sequence[Combin
                 continue
             alpha, full = None, True
         else:
-            alpha = np.clip(_vec(part.weight, batch, np.float64), 0.0, 1.0) * np.minimum(wp, 1.0)
+            alpha = _clip(_vec(part.weight, batch, np.float64), 0.0, 1.0) * np.minimum(wp, 1.0)
             out_w = np.maximum(out_w, np.where(alpha > 0, wp, 0.0))
             if not alpha.any() or part.mask.empty:
                 continue
