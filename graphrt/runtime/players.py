@@ -129,6 +129,9 @@ class Advance:
 
 
 _NO_HITS = MarkerHits.none()
+# The clip ufunc np.clip ends in, without its two Python layers; the same results.
+_clip = getattr(getattr(np, "_core", None), "umath", None)
+_clip = getattr(_clip, "clip", None) or np.clip
 _MODES = {m.value: m for m in EndMode}
 _CONSTANTS: dict[tuple[int, float], np.ndarray] = {}
 
@@ -204,7 +207,7 @@ def advance(state: PlayerState, rate, dt, duration: float, end_mode: EndMode | s
         frozen = stopped | np.asarray(paused, dtype=bool)
     else:
         frozen = stopped
-    if frozen.any():
+    if np.count_nonzero(frozen):
         step = np.where(frozen, 0.0, step)
         moving = ~frozen
     else:
@@ -237,13 +240,14 @@ def advance(state: PlayerState, rate, dt, duration: float, end_mode: EndMode | s
         fwd_end = (step > 0) & (phase < d) & (raw >= d)
         back_end = (step < 0) & (phase > 0) & (raw <= 0)
         ended = fwd_end | back_end
-        end_offset = np.full(batch, np.nan)
-        if ended.any():
+        end_offset = None     # nobody reached the end: the shared NaN / 0 results below
+        if np.count_nonzero(ended):
+            end_offset = np.full(batch, np.nan)
             speed = np.abs(np.broadcast_to(rate_v, (batch,)))[ended]
             dist = np.where(fwd_end, d - phase, phase)[ended]
             limit = np.broadcast_to(np.asarray(dt, dtype=np.float64), (batch,))[ended]
             end_offset[ended] = np.minimum(dist / speed, limit)
-        new_phase = np.clip(raw, 0.0, d)
+        new_phase = _clip(raw, 0.0, d)
         new_stopped = stopped | ended if end_mode is EndMode.STOP else stopped
         new_state = PlayerState(loops, new_phase, new_stopped)
         wraps = np.zeros(batch, dtype=np.int64)
