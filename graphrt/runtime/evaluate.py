@@ -340,15 +340,13 @@ def _evaluate_fused(st: RuntimeState, fusion: _Fusion, scope_id: int, i: int, ro
     f = [_sl(x, sub) for x in facts]
     times, w, delta = _fused_inputs(st, fb, r)
     ws = w.T * f[1]
-    e, out_w, dead = blend.normalize_coefficients(np.asarray(f[0], dtype=np.float64).reshape(m, kk), ws)
-    used = [k for k in range(kk) if e[:, k].any()]
+    ef, out_w, dead, used, heavy = blend.weight_plan(np.asarray(f[0], dtype=np.float64).reshape(m, kk), ws,
+                                                     st.dtype, st.kernels)
     result = layout.new_pose(m, st.dtype) if into is None else into
     if not used:
         blend._rest_rows(layout, result, np.ones(m, dtype=bool))
         return result, out_w
-    heavy = np.argmax(e, axis=1)
-    if st.kernels.weighted_clips(layout, fb.tables, times, delta, fb.has_delta, e.astype(st.dtype), used,
-                                 heavy, result):
+    if st.kernels.weighted_clips(layout, fb.tables, times, delta, fb.has_delta, ef, used, heavy, result):
         blend._rest_rows(layout, result, dead)
         return result, out_w
     # Declined: sample the clips after all (as `sample_player`) and take the per-op path.
