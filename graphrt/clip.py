@@ -185,8 +185,7 @@ class Clip:
         held = cache.get(plan)
         if held is not None and held[0] is kernels:
             return held[1]
-        # `Kernels` has no field for it yet: it comes with the quaternion group entry.
-        bind = getattr(kernels, "bind_clip", None) or getattr(kernels.sample_quat_group, "bind_clip", None)
+        bind = kernels.bind_clip
         sampler = None if bind is None else bind(plan, (self.start, self.end) if self.wrap == "cycle" else None)
         cache[plan] = (kernels, sampler)
         return sampler

@@ -261,15 +261,19 @@ def test_every_compiled_kernel_runs(monkeypatch, crowd_graph):
         return call
 
     fields = {f: spy(f, getattr(real, f)) for f in taken}
-    monkeypatch.setitem(backend._LOADED, "numba", backend.Kernels("numba", **fields))
     runs = [(crowd_graph, {}), (ROOT / "graphs" / "upper_lower.yaml", {"aim_weight": np.linspace(0.1, 0.9, 8)}),
             (ROOT / "graphs" / "character.yaml", {})]
-    for path, params in runs:
-        crowd = graphrt.load(path, backend="numba").instantiate(8)
-        for name, value in params.items():
-            crowd.set(name, value)
-        for _ in range(5):
-            crowd.update(1 / 60)
+    # Whole clips of the common shape take `bind_clip`; a second pass without it runs the
+    # group kernels that every other clip shape takes.
+    for whole_clips in (True, False):
+        kernels = dict(fields) if whole_clips else dict(fields, bind_clip=None)
+        monkeypatch.setitem(backend._LOADED, "numba", backend.Kernels("numba", **kernels))
+        for path, params in runs:
+            crowd = graphrt.load(path, backend="numba").instantiate(8)
+            for name, value in params.items():
+                crowd.set(name, value)
+            for _ in range(5):
+                crowd.update(1 / 60)
     assert all(taken.values()), f"kernels never taken: {[f for f, n in taken.items() if not n]}"
 
 

@@ -764,7 +764,3 @@ def bind_clip(plan, cycle: tuple[float, float] | None) -> ClipSampler | None:
     return ClipSampler(dtype, _clip_kernel, (meta, layout, rest, f_times, f_inv_dt, f_keys, f_table, q_plan.times,
                                              q_plan.inv_dt, q_keys_t, q_seg))
 
-
-# `Kernels` (graphrt.runtime.backend) has no field for the whole-clip entry yet: until it
-# does, `Clip.evaluate` finds it on the quaternion group entry it comes with.
-sample_quat_group.bind_clip = bind_clip

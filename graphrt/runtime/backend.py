@@ -47,6 +47,13 @@ class Kernels:
     #: space of clips sampled and averaged in one pass (None: the per-op path).
     clip_tables: Callable | None = None
     weighted_clips: Callable[..., bool] | None = None
+    #: `graphrt.fast.sampling.bind_clip(plan, cycle)`: a whole clip of the common shape in
+    #: one compiled call (None: a clip samples group by group).
+    bind_clip: Callable | None = None
+    #: `graphrt.fast.blend.normalize_coefficients(c, w)` and `weight_plan(c, w, dtype)`:
+    #: the blend weight rules in one compiled pass (None: numpy; a call may return None).
+    normalize_coefficients: Callable | None = None
+    weight_plan: Callable | None = None
 
 
 def default_backend() -> str:
@@ -87,6 +94,8 @@ def kernels_for(name: str | None) -> Kernels | None:
         from ..fast import sampling as fs
         held = Kernels(concrete, fs.sample_quat_group, fs.sample_float_group, fb.lerp_pose, fb.additive,
                        fb.weighted_pose, fb.combine_part, sample_hermite=fh.sample_hermite,
-                       clip_tables=ff.clip_tables, weighted_clips=ff.weighted_clips)
+                       clip_tables=ff.clip_tables, weighted_clips=ff.weighted_clips,
+                       bind_clip=fs.bind_clip, normalize_coefficients=fb.normalize_coefficients,
+                       weight_plan=fb.weight_plan)
         _LOADED[concrete] = held
     return held

@@ -210,9 +210,8 @@ def normalize_coefficients(coeffs: np.ndarray, weights: np.ndarray, kernels: Ker
     """
     c = np.asarray(coeffs, dtype=np.float64)
     w = np.asarray(weights, dtype=np.float64)
-    fast = _compiled(kernels)
-    if fast is not None:
-        hit = fast.normalize_coefficients(c, w)
+    if kernels is not None and kernels.normalize_coefficients is not None:
+        hit = kernels.normalize_coefficients(c, w)
         if hit is not None:
             return hit
     w = np.maximum(w, 0.0)
@@ -244,9 +243,8 @@ def weight_plan(coeffs: np.ndarray, weights: np.ndarray, dtype, kernels: Kernels
     180 at B = 2,048 × 9)."""
     c = np.asarray(coeffs, dtype=np.float64)
     w = np.asarray(weights, dtype=np.float64)
-    fast = _compiled(kernels)
-    if fast is not None:
-        hit = fast.weight_plan(c, w, dtype)
+    if kernels is not None and kernels.weight_plan is not None:
+        hit = kernels.weight_plan(c, w, dtype)
         if hit is not None:
             return hit
     e, out_w, dead = normalize_coefficients(c, w)
@@ -270,16 +268,6 @@ def _largest_present(e: np.ndarray, w: np.ndarray) -> np.ndarray:
     for k in range(1, kk):
         np.maximum(out, chosen[:, k], out=out)
     return out
-
-
-def _compiled(kernels: Kernels | None):
-    """`graphrt.fast.blend` when `kernels` is the numba backend, else None. The weight
-    rules' kernels (`normalize_coefficients`) are not entries of `Kernels`: they are
-    called here directly, numba being importable whenever such `kernels` exist."""
-    if kernels is None or kernels.name != "numba":
-        return None
-    from ..fast import blend as fast_blend
-    return fast_blend
 
 
 def dissolve_coefficients(wa, wb, t) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
