@@ -167,6 +167,97 @@ def _additive_kernel(bf, df, bq, dq, f, lin, sca, of, oq):
             _qmul_row(bq, powed, 0, r, oq, n)
 
 
+# The row steps of a weighted mean (blend spaces), shared with `graphrt.fast.fused`: the
+# sums run in scratch rows, inputs in index order, quaternions on the heaviest input's
+# hemisphere — the order `blend._weighted_floats` / `_weighted_quats` fix.
+
+@numba.njit(inline="always", **JIT)
+def dead_row(of, oq, r, lin, sca):
+    """Row r of a mean with no weight: the additive identity (0 linear and angle floats,
+    1 scale floats, identity quaternions; the caller writes the rest pose there)."""
+    for i in range(lin.shape[0]):
+        of[r, lin[i]] = 0.0
+    for i in range(sca.shape[0]):
+        of[r, sca[i]] = 1.0
+    for s in range(oq.shape[2]):
+        oq[0, r, s] = 1.0
+        oq[1, r, s] = 0.0
+        oq[2, r, s] = 0.0
+        oq[3, r, s] = 0.0
+
+
+@numba.njit(inline="always", **JIT)
+def add_floats(acc, x, xr, ref, rr, ek, lin, sca, period, inv_period, has_angle):
+    """``acc += e·x[xr]`` for one input's float row: linear columns Σ e·x, with angles
+    Σ e·wrap(x − ref[rr]), scale columns Σ e·log x (log 1 = 0 adds nothing). Rows are
+    passed as (array, row) so no view is made per row (views cost 2× in this loop)."""
+    zero = acc.dtype.type(0.0)
+    if has_angle:
+        for i in range(lin.shape[0]):
+            j = lin[i]
+            acc[j] += wrap(x[xr, j] - ref[rr, j], period[j], inv_period[j]) * ek
+    else:
+        for i in range(lin.shape[0]):
+            j = lin[i]
+            acc[j] += x[xr, j] * ek
+    for i in range(sca.shape[0]):
+        j = sca[i]
+        v = x[xr, j]
+        if v > zero and v != 1.0:
+            acc[j] += ek * math.log(v)
+
+
+@numba.njit(inline="always", **JIT)
+def finish_floats(acc, ref, rr, lin, sca, has_angle, of, r):
+    """Row r of the mean's floats from the sums: `ref[rr]` added back where angles were
+    taken relative to it, exp of the scale columns' log sums (exp 0 = 1 exactly)."""
+    zero = acc.dtype.type(0.0)
+    for i in range(lin.shape[0]):
+        j = lin[i]
+        of[r, j] = acc[j] + ref[rr, j] if has_angle else acc[j]
+    for i in range(sca.shape[0]):
+        j = sca[i]
+        lg = acc[j]
+        of[r, j] = 1.0 if lg == zero else math.exp(lg)
+
+
+@numba.njit(inline="always", **JIT)
+def add_quats(qacc, q, qr, qref, rr, ek):
+    """``qacc += ±e·q[:, qr]`` per slot, each on `qref[:, rr]`'s hemisphere (planes
+    (4, B, n); rows passed with their arrays, as in `add_floats`)."""
+    for s in range(qacc.shape[1]):
+        qw, qx, qy, qz = q[0, qr, s], q[1, qr, s], q[2, qr, s], q[3, qr, s]
+        d = qw * qref[0, rr, s]
+        d += qx * qref[1, rr, s]
+        d += qy * qref[2, rr, s]
+        d += qz * qref[3, rr, s]
+        coef = np.copysign(ek, d)
+        qacc[0, s] += coef * qw
+        qacc[1, s] += coef * qx
+        qacc[2, s] += coef * qy
+        qacc[3, s] += coef * qz
+
+
+@numba.njit(inline="always", **JIT)
+def normalized_row(qacc, oq, r):
+    """Row r of the mean's quaternions: each slot's sum normalised (identity where it
+    is 0)."""
+    zero = qacc.dtype.type(0.0)
+    one = qacc.dtype.type(1.0)
+    for s in range(qacc.shape[1]):
+        aw, ax, ay, az = qacc[0, s], qacc[1, s], qacc[2, s], qacc[3, s]
+        n2 = aw * aw
+        n2 += ax * ax
+        n2 += ay * ay
+        n2 += az * az
+        empty = n2 == zero
+        inv = np.divide(one, np.sqrt(one if empty else n2))
+        oq[0, r, s] = one if empty else aw * inv
+        oq[1, r, s] = zero if empty else ax * inv
+        oq[2, r, s] = zero if empty else ay * inv
+        oq[3, r, s] = zero if empty else az * inv
+
+
 @numba.njit(**JIT)
 def _weighted_kernel(fl, ql, e, used, heavy, lin, sca, period, inv_period, has_angle, of, oq):
     """`fl` / `ql`: homogeneous tuples of the K inputs' floats and quaternion planes. Per
@@ -181,83 +272,29 @@ def _weighted_kernel(fl, ql, e, used, heavy, lin, sca, period, inv_period, has_a
     for r in range(rows):
         hk = heavy[r]
         if not e[r, hk] > zero:
-            for i in range(lin.shape[0]):
-                of[r, lin[i]] = 0.0
-            for i in range(sca.shape[0]):
-                of[r, sca[i]] = 1.0
-            for s in range(n):
-                oq[0, r, s] = 1.0
-                oq[1, r, s] = 0.0
-                oq[2, r, s] = 0.0
-                oq[3, r, s] = 0.0
+            dead_row(of, oq, r, lin, sca)
             continue
-        # -- floats: Σ e·x (linear), Σ e·wrap(x − ref) + ref (with angles), exp Σ e·log x (scale)
         ref = fl[hk]
         for j in range(m):
             acc[j] = zero
         for u in range(used.shape[0]):
             k = used[u]
             ek = e[r, k]
-            if ek == zero:
-                continue
-            x = fl[k]
-            if has_angle:
-                for i in range(lin.shape[0]):
-                    j = lin[i]
-                    acc[j] += wrap(x[r, j] - ref[r, j], period[j], inv_period[j]) * ek
-            else:
-                for i in range(lin.shape[0]):
-                    j = lin[i]
-                    acc[j] += x[r, j] * ek
-            for i in range(sca.shape[0]):
-                j = sca[i]
-                v = x[r, j]
-                if v > zero and v != 1.0:          # log 1 = 0 adds nothing
-                    acc[j] += ek * math.log(v)
-        for i in range(lin.shape[0]):
-            j = lin[i]
-            of[r, j] = acc[j] + ref[r, j] if has_angle else acc[j]
-        for i in range(sca.shape[0]):
-            j = sca[i]
-            lg = acc[j]
-            of[r, j] = 1.0 if lg == zero else math.exp(lg)     # exp 0 = 1 exactly
-        # -- quaternions: normalised Σ e·±q on the heaviest input's hemisphere
+            if ek != zero:
+                add_floats(acc, fl[k], r, ref, r, ek, lin, sca, period, inv_period, has_angle)
+        finish_floats(acc, ref, r, lin, sca, has_angle, of, r)
         if n == 0:
             continue
         qref = ql[hk]
         for c in range(4):
             for s in range(n):
                 qacc[c, s] = zero
-        for i in range(used.shape[0]):
-            k = used[i]
+        for u in range(used.shape[0]):
+            k = used[u]
             ek = e[r, k]
-            if ek == zero:
-                continue
-            q = ql[k]
-            for s in range(n):
-                qw, qx, qy, qz = q[0, r, s], q[1, r, s], q[2, r, s], q[3, r, s]
-                d = qw * qref[0, r, s]
-                d += qx * qref[1, r, s]
-                d += qy * qref[2, r, s]
-                d += qz * qref[3, r, s]
-                coef = np.copysign(ek, d)
-                qacc[0, s] += coef * qw
-                qacc[1, s] += coef * qx
-                qacc[2, s] += coef * qy
-                qacc[3, s] += coef * qz
-        one = zero + e.dtype.type(1.0)
-        for s in range(n):
-            aw, ax, ay, az = qacc[0, s], qacc[1, s], qacc[2, s], qacc[3, s]
-            n2 = aw * aw
-            n2 += ax * ax
-            n2 += ay * ay
-            n2 += az * az
-            empty = n2 == zero
-            inv = np.divide(one, np.sqrt(one if empty else n2))
-            oq[0, r, s] = one if empty else aw * inv
-            oq[1, r, s] = zero if empty else ax * inv
-            oq[2, r, s] = zero if empty else ay * inv
-            oq[3, r, s] = zero if empty else az * inv
+            if ek != zero:
+                add_quats(qacc, ql[k], r, qref, r, ek)
+        normalized_row(qacc, oq, r)
 
 
 @numba.njit(**JIT)

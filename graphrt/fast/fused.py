@@ -21,7 +21,6 @@ does.
 """
 from __future__ import annotations
 
-import math
 from typing import NamedTuple, Sequence
 
 import numba
@@ -29,8 +28,8 @@ import numpy as np
 
 from ..pose import Pose
 from ..runtime.layout import PoseLayout
-from ._math import JIT, wrap
-from .blend import _columns, _periods, _planes
+from ._math import JIT
+from .blend import _columns, _periods, _planes, add_floats, add_quats, dead_row, finish_floats, normalized_row
 from .sampling import _CONSTANT, _LINEAR, _component_major_tables, _locate, _plan, _sin_cos
 
 __all__ = ["ClipTables", "clip_tables", "weighted_clips"]
@@ -189,30 +188,22 @@ def _weighted_clips_kernel(c, times, delta, has_delta, mover, e, used, heavy, li
     rows, m = of.shape
     g = oq.shape[2]
     acc = np.empty(m, dtype=of.dtype)
-    fref = np.empty(m, dtype=of.dtype)
-    fk = np.empty(m, dtype=of.dtype)
+    fref = np.empty((1, m), dtype=of.dtype)    # scratch rows as 1-row blocks: the shared
+    fk = np.empty((1, m), dtype=of.dtype)      # row steps index (array, row)
     h = np.empty(1, dtype=of.dtype)
     qacc = np.empty((4, g), dtype=oq.dtype)
-    qref = np.empty((4, g), dtype=oq.dtype)
+    qref3 = np.empty((4, 1, g), dtype=oq.dtype)
+    qref = qref3[:, 0]
     w0 = np.empty(g, dtype=oq.dtype)
     w1 = np.empty(g, dtype=oq.dtype)
     zero = e.dtype.type(0.0)
-    one = zero + e.dtype.type(1.0)
     for r in range(rows):
         hk = heavy[r]
         if not e[r, hk] > zero:
-            for i in range(lin.shape[0]):
-                of[r, lin[i]] = 0.0
-            for i in range(sca.shape[0]):
-                of[r, sca[i]] = 1.0
-            for s in range(g):
-                oq[0, r, s] = 1.0
-                oq[1, r, s] = 0.0
-                oq[2, r, s] = 0.0
-                oq[3, r, s] = 0.0
+            dead_row(of, oq, r, lin, sca)
             continue
-        # -- floats: Σ e·x (linear), Σ e·wrap(x − ref) + ref (with angles), exp Σ e·log x (scale)
-        _clip_floats(c, hk, times[hk, r], delta, has_delta, mover, r, h, fref)
+        # -- floats: each clip's row sampled into scratch, then `_weighted_kernel`'s sums
+        _clip_floats(c, hk, times[hk, r], delta, has_delta, mover, r, h, fref[0])
         for j in range(m):
             acc[j] = zero
         for u in range(used.shape[0]):
@@ -221,31 +212,12 @@ def _weighted_clips_kernel(c, times, delta, has_delta, mover, e, used, heavy, li
             if ek == zero:
                 continue
             if k == hk:
-                x = fref
+                add_floats(acc, fref, 0, fref, 0, ek, lin, sca, period, inv_period, has_angle)
             else:
-                _clip_floats(c, k, times[k, r], delta, has_delta, mover, r, h, fk)
-                x = fk
-            if has_angle:
-                for i in range(lin.shape[0]):
-                    j = lin[i]
-                    acc[j] += wrap(x[j] - fref[j], period[j], inv_period[j]) * ek
-            else:
-                for i in range(lin.shape[0]):
-                    j = lin[i]
-                    acc[j] += x[j] * ek
-            for i in range(sca.shape[0]):
-                j = sca[i]
-                v = x[j]
-                if v > zero and v != 1.0:
-                    acc[j] += ek * math.log(v)
-        for i in range(lin.shape[0]):
-            j = lin[i]
-            of[r, j] = acc[j] + fref[j] if has_angle else acc[j]
-        for i in range(sca.shape[0]):
-            j = sca[i]
-            lg = acc[j]
-            of[r, j] = 1.0 if lg == zero else math.exp(lg)
-        # -- quaternions: each clip slerped into scratch, normalised Σ e·±q
+                _clip_floats(c, k, times[k, r], delta, has_delta, mover, r, h, fk[0])
+                add_floats(acc, fk, 0, fref, 0, ek, lin, sca, period, inv_period, has_angle)
+        finish_floats(acc, fref, 0, lin, sca, has_angle, of, r)
+        # -- quaternions: normalised Σ e·±q on the heaviest clip's hemisphere
         if g == 0:
             continue
         _slerp_keys(c, hk, times[hk, r], w0, w1, qref)
@@ -258,19 +230,10 @@ def _weighted_clips_kernel(c, times, delta, has_delta, mover, e, used, heavy, li
             if ek == zero:
                 continue
             if k == hk:
-                for s in range(g):
-                    qw, qx, qy, qz = qref[0, s], qref[1, s], qref[2, s], qref[3, s]
-                    d = qw * qw
-                    d += qx * qx
-                    d += qy * qy
-                    d += qz * qz
-                    coef = np.copysign(ek, d)
-                    qacc[0, s] += coef * qw
-                    qacc[1, s] += coef * qx
-                    qacc[2, s] += coef * qy
-                    qacc[3, s] += coef * qz
+                add_quats(qacc, qref3, 0, qref3, 0, ek)
                 continue
-            # Sampled and summed in one loop: the sample never leaves registers.
+            # Sampled and summed in one loop (`add_quats` with the slerp inlined): the
+            # sample never leaves registers.
             i = _slerp_weights(c, k, times[k, r], w0, w1)
             for s in range(g):
                 a, b = w0[s], w1[s]
@@ -287,18 +250,7 @@ def _weighted_clips_kernel(c, times, delta, has_delta, mover, e, used, heavy, li
                 qacc[1, s] += coef * qx
                 qacc[2, s] += coef * qy
                 qacc[3, s] += coef * qz
-        for s in range(g):
-            aw, ax, ay, az = qacc[0, s], qacc[1, s], qacc[2, s], qacc[3, s]
-            n2 = aw * aw
-            n2 += ax * ax
-            n2 += ay * ay
-            n2 += az * az
-            empty = n2 == zero
-            inv = np.divide(one, np.sqrt(one if empty else n2))
-            oq[0, r, s] = one if empty else aw * inv
-            oq[1, r, s] = zero if empty else ax * inv
-            oq[2, r, s] = zero if empty else ay * inv
-            oq[3, r, s] = zero if empty else az * inv
+        normalized_row(qacc, oq, r)
 
 
 def weighted_clips(layout: PoseLayout, tables: ClipTables, times: np.ndarray, delta: np.ndarray,
