@@ -216,7 +216,7 @@ def test_weighted_clips_declines_bad_arguments():
     e, used, heavy = random_coefficients(rng, batch, 2, np.float64, live=1)
     out = layout.new_pose(batch, np.float64)
     out.quats[...] = 7.0
-    bad = [dict(e=e.astype(np.float32)), dict(times=times[:1]), dict(delta=delta[:, :, :3]),
+    bad = [dict(e=e.astype(np.float32)), dict(times=times[:1]), dict(delta=delta[:, :, :3], has_delta=np.ones(2, dtype=bool)),
            dict(heavy=heavy.astype(float)), dict(used=[]), dict(times=times.astype(np.float32)),
            dict(has_delta=has_delta[:1])]
     for change in bad:
@@ -313,3 +313,71 @@ def test_a_declining_kernel_gives_the_same_frames(monkeypatch, crowd_path, dtype
     for (f0, q0), (f1, q1) in zip(fused, declined):
         np.testing.assert_array_equal(f1, f0)
         np.testing.assert_array_equal(q1, q0)
+
+
+# -- fused against per-op runs of the same document -------------------------------------------
+
+def _variant(crowd_path, name: str) -> "Path":
+    """The crowd with players and clips the fused path must treat as the per-op path does."""
+    from graphrt.bench.reference import reference_document
+    d = reference_document()
+    if name == "stop_hold":             # an unsynced gait whose players stop, hold, run fast
+        d = d.replace("        sync: true\n", "")
+        d = d.replace("idle_p: {type: clip, clip: idle}", "idle_p: {type: clip, clip: idle, end: stop}")
+        d = d.replace("walk_p: {type: clip, clip: walk}", "walk_p: {type: clip, clip: walk, end: hold}")
+        d = d.replace("run_p: {type: clip, clip: run}", "run_p: {type: clip, clip: run, end: stop, rate: 1.7}")
+    elif name == "aim_stop":            # aim corners that stop: weight 0 on some rows
+        for i in ("00", "11", "22"):
+            d = d.replace(f"aim_{i}_p: {{type: clip, clip: aim_{i}}}",
+                          f"aim_{i}_p: {{type: clip, clip: aim_{i}, end: stop, rate: 3.0}}")
+    elif name == "cuts":                # clips cut to odd ranges (cycle wrap inside the range)
+        for i, (a, b) in zip(("00", "01", "12", "21"), ((0.1, 0.7333), (0.0, 0.3), (0.25, 0.2500001), (0.3, 0.9))):
+            d = d.replace(f"aim_{i}: {{source: crowd.gltf, animation: aim_{i}}}",
+                          f"aim_{i}: {{source: crowd.gltf, animation: aim_{i}, range: [{a}, {b}]}}")
+        d = d.replace("walk: {source: crowd.gltf, animation: walk,", "walk: {source: crowd.gltf, animation: walk, range: [0.05, 0.6123],")
+    elif name == "aim_weight":          # a partial combine: the aim grid runs on some rows only
+        d = d.replace("parts: [{input: aim, mask: upper}]", "parts: [{input: aim, mask: upper, weight: aim_w}]")
+        d = d.replace("  aim_y: {type: float", "  aim_w: {type: float, default: 1.0, min: 0.0, max: 1.0}\n  aim_y: {type: float")
+    elif name == "shared":              # a player read twice: that blend space is not fused
+        d = d.replace("- {at: [1, 1], input: aim_22_p}", "- {at: [1, 1], input: aim_00_p}")
+    path = crowd_path.parent / f"variant_{name}.yaml"
+    path.write_text(d)
+    return path
+
+
+def _numba_frames(path, dtype, fused: bool, monkeypatch, n: int = 64, frames: int = 120):
+    real = backend.kernels_for("numba")
+    fields = {f: getattr(real, f) for f in backend.Kernels.__dataclass_fields__ if f != "name"}
+    if not fused:
+        fields["weighted_clips"] = None            # the per-op path: players sampled apart
+    monkeypatch.setitem(backend._LOADED, "numba", backend.Kernels("numba", **fields))
+    g = graphrt.load(path, dtype=np.dtype(dtype), backend="numba")
+    crowd = g.instantiate(n, seed=1)
+    rng = np.random.default_rng(3)
+    out = []
+    for k in range(frames):
+        if k % 20 == 0:
+            crowd.set("speed", np.where(rng.random(n) < 0.3, 0.0, rng.uniform(0.0, 3.5, n)))
+            crowd.set("aim_x", rng.uniform(-1, 1, n))
+            crowd.set("aim_y", rng.uniform(-1, 1, n))
+            if "aim_w" in g.parameters.names:
+                crowd.set("aim_w", np.where(rng.random(n) < 0.5, 0.0, rng.uniform(0.0, 1.0, n)))
+        f = crowd.update(1 / 60)
+        out.append((f.pose.floats.copy(), np.array(f.pose.quats)))
+    plans = [EV._fusion_plan(crowd._st, sid) for sid in range(len(g.scopes))]
+    return out, sum(len(p.blends) for p in plans if p)
+
+
+@pytest.mark.parametrize("name", ["stop_hold", "aim_stop", "cuts", "aim_weight", "shared"])
+@pytest.mark.parametrize("dtype", DTYPES)
+def test_fused_runs_equal_per_op_runs(crowd_path, monkeypatch, name, dtype):
+    """`_fused_inputs` re-derives what the players would give (clip times, cycle wraps,
+    stop weights), and a partial combine evaluates the grid on some rows only: the whole
+    run equals the per-op run bit for bit."""
+    path = _variant(crowd_path, name)
+    fused, n_fused = _numba_frames(path, dtype, True, monkeypatch)
+    per_op, n_none = _numba_frames(path, dtype, False, monkeypatch)
+    assert n_none == 0 and n_fused == (1 if name == "shared" else 2)
+    for k, ((f0, q0), (f1, q1)) in enumerate(zip(per_op, fused)):
+        np.testing.assert_array_equal(f1, f0, err_msg=f"frame {k}")
+        np.testing.assert_array_equal(q1, q0, err_msg=f"frame {k}")

@@ -35,6 +35,9 @@ PHASES: tuple[tuple[str, str, str], ...] = (
         "dissolve", "add", "subtract", "scale", "add_scale", "multilinear", "weighted",
         "combine", "mirror", "clamp")),
     ("graphrt.runtime.evaluate", "blendspace_weights", "blending"),
+    # A fused blend space of clips samples its clips inside its kernel: all of it counts
+    # as blending (its clips' sampling cannot be told apart from the outside).
+    ("graphrt.runtime.evaluate", "_evaluate_fused", "blending"),
     ("graphrt.runtime.evaluate", "pruning_coefficients", "graph"),
     ("graphrt.runtime.instances", "mach.begin_update", "machines"),
     ("graphrt.runtime.instances", "mach.start_conditions", "machines"),

@@ -10,7 +10,7 @@ bytes of scratch and adds them up at once, so only the clips' key tables and the
 touch memory, and one call replaces K + 1.
 
 It covers clips whose quaternion slots are all one LINEAR group (glTF-style samplers:
-the common case) and whose floats are rest values plus at most one LINEAR group, with
+the common case) and whose floats are rest values plus constant or LINEAR groups, with
 the root-motion deltas of the update in the mover columns (as `sample_player` writes
 them). The arithmetic is the per-op kernels' own, in their order: each sample is
 `fast.sampling._cm_linear`'s / `_floats_linear`'s, the mean
@@ -257,7 +257,8 @@ def weighted_clips(layout: PoseLayout, tables: ClipTables, times: np.ndarray, de
                    has_delta: np.ndarray, e: np.ndarray, used: Sequence[int], heavy: np.ndarray, out: Pose) -> bool:
     """The weighted mean of K clips sampled from `tables` at `times` (K, B) source times
     (already wrapped) into `out`; `delta` (K, B, 6) float64 the root-motion change that
-    goes to the layout's mover columns of the clips flagged in `has_delta` (K,). `e`
+    goes to the layout's mover columns of the clips flagged in `has_delta` (K,) — any
+    3-D float64 array when none is flagged (it is not read). `e`
     (B, K) effective coefficients in the pose dtype, `heavy` (B,) the heaviest input per
     row, `used` the inputs with any non-zero coefficient; clip k is read only on rows
     where ``e[:, k] > 0``. False (nothing written) for a case it does not handle: the
@@ -270,8 +271,8 @@ def weighted_clips(layout: PoseLayout, tables: ClipTables, times: np.ndarray, de
     if (times.shape != (kk, batch) or times.dtype != np.float64 or tables.t_off.shape[0] != kk + 1
             or tables.rest.shape != (kk, layout.num_floats) or tables.rest.dtype != dtype
             or out.quats.shape[1:] != (tables.q0.shape[2], 4) or out.floats.shape != (batch, layout.num_floats)
-            or delta.shape != (kk, batch, mover.shape[0]) or delta.dtype != np.float64
-            or has_delta.shape != (kk,) or (has_delta.any() and (mover < 0).any())):
+            or delta.ndim != 3 or delta.dtype != np.float64 or has_delta.shape != (kk,)
+            or (has_delta.any() and (delta.shape != (kk, batch, mover.shape[0]) or (mover < 0).any()))):
         return False
     heavy = np.asarray(heavy)
     if heavy.shape != (batch,) or heavy.dtype.kind not in "iu":

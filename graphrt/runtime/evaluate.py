@@ -163,8 +163,7 @@ def _evaluate_scope(st: RuntimeState, scope_id: int, rows: np.ndarray, dest: Pos
             into = dest if dest is not None and sub is None and chain[i] else None
             if sub is None and into is None:
                 into = _op_buffer(st, (scope_id, i), n)
-            pose, w = _evaluate_fused(st, fusion, scope_id, i, rows, sub, env, poses, weights, facts[i],
-                                      reads_in[i][1], into)
+            pose, w = _evaluate_fused(st, fusion, scope_id, i, rows, sub, facts[i], into)
             owned[i] = True
             if sub is not None:
                 pose, w = _scatter(st, (scope_id, i), pose, w, sub, n)
@@ -252,7 +251,7 @@ def _fusion_plan(st: RuntimeState, scope_id: int) -> _Fusion | None:
     """The scope's `_Fusion` (cached per scope), or None when none of its ops fuses: the
     backend has no `weighted_clips`, or no blend space has only clips as inputs that
     are the kernel's case (`fast.fused.clip_tables`: LINEAR quaternions in one group,
-    floats rest values plus at most one LINEAR group)."""
+    floats rest values plus constant or LINEAR groups, no Hermite tracks)."""
     cache = st.__dict__.setdefault("_fusion_plans", {})
     if scope_id in cache:
         return cache[scope_id]
@@ -318,14 +317,19 @@ def _fused_inputs(st: RuntimeState, fb: _FusedBlend, r: np.ndarray) -> tuple[np.
                 wrapped = np.where(dur > 0.0, start + np.mod(t - start, np.where(dur > 0.0, dur, 1.0)), start)
             t = np.where(outside, wrapped, t)
     w = np.where(fb.stops[:, None], ~st.p_done[fb.players[:, None], r], True).astype(np.float64)
+    if not fb.has_delta.any():
+        return t, w, _NO_DELTA            # never read: no clip carries root motion
     delta = np.zeros((len(fb.players), r.shape[0], 6))
     for k in np.flatnonzero(fb.has_delta):
         delta[k] = st.p_delta[int(fb.players[k])][r]
     return t, w, delta
 
 
-def _evaluate_fused(st: RuntimeState, fusion: _Fusion, scope_id: int, i: int, rows: np.ndarray, sub,
-                    env: Env, poses, weights, facts, nonzero, into: Pose | None) -> tuple[Pose, np.ndarray]:
+_NO_DELTA = np.zeros((1, 1, 6))
+
+
+def _evaluate_fused(st: RuntimeState, fusion: _Fusion, scope_id: int, i: int, rows: np.ndarray, sub, facts,
+                    into: Pose | None) -> tuple[Pose, np.ndarray]:
     """Fused blend space op `i` on rows `rows[sub]`: `blend.weighted`'s weight rules
     (an input's weight is its player's, 0 where its coefficient is 0, as the pruned
     per-op path has it), then one `weighted_clips` kernel that samples the clips itself.

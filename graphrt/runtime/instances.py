@@ -54,7 +54,9 @@ class Frame:
     """The result of one update.
 
     - `pose`: `Pose` with `floats` (count, M) — the rig's floats only, in
-      `graph.float_names` order — and `quats` (count, N, 4), w first;
+      `graph.float_names` order — and `quats` (count, N, 4), w first: a view of four
+      (count, N) component planes, the runtime's own layout (not C-contiguous: use
+      `np.ascontiguousarray` where a consumer needs C order or a buffer);
     - `mover`: (count, 4, 4) world matrices of the movers (identity when the graph
       has no `mover:`);
     - `events`: `FrameEvents` of this update (instance, time, event, kind, …);
