@@ -16,7 +16,7 @@ them). The arithmetic is the per-op kernels' own, in their order: each sample is
 `fast.sampling._cm_linear`'s / `_floats_linear`'s, the mean
 `fast.blend._weighted_kernel`'s (hemisphere of the heaviest input, inputs in index
 order, normalised sum), so results are those of the per-op path bit for bit. The caller
-keeps the weight rules (`blend.normalize_coefficients`, rest rows) as `blend.weighted`
+keeps the weight rules (`blend.weight_plan`, rest rows) as `blend.weighted`
 does.
 """
 from __future__ import annotations

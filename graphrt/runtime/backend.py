@@ -43,7 +43,7 @@ class Kernels:
     #: `graphrt.fast.hermite.sample_hermite(pack, t, out=None) -> array | None` (None:
     #: left to numpy) for `HermitePack.sample`.
     sample_hermite: Callable | None = None
-    #: `graphrt.fast.fused.clip_tables(groups, dtype)` and `weighted_clips(...)`: a blend
+    #: `graphrt.fast.fused.clip_tables(groups, dtype, floats)` and `weighted_clips(...)`: a blend
     #: space of clips sampled and averaged in one pass (None: the per-op path).
     clip_tables: Callable | None = None
     weighted_clips: Callable[..., bool] | None = None
