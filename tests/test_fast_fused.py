@@ -7,6 +7,8 @@ numba is a test dependency: these tests fail, not skip, without it.
 """
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -317,7 +319,7 @@ def test_a_declining_kernel_gives_the_same_frames(monkeypatch, crowd_path, dtype
 
 # -- fused against per-op runs of the same document -------------------------------------------
 
-def _variant(crowd_path, name: str) -> "Path":
+def _variant(crowd_path: Path, name: str) -> Path:
     """The crowd with players and clips the fused path must treat as the per-op path does."""
     from graphrt.bench.reference import reference_document
     d = reference_document()

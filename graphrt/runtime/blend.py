@@ -114,10 +114,6 @@ def _rest_rows(layout: PoseLayout, out: Pose, rows: np.ndarray) -> None:
         out.quats[rows] = c["rest_quats"].astype(out.quats.dtype)
 
 
-def _rest_like(layout: PoseLayout, like: Pose) -> Pose:
-    return layout.rest_pose(like.batch, like.floats.dtype)
-
-
 # -- float kernels ------------------------------------------------------------------------
 
 def _float_lerp(layout: PoseLayout, a: np.ndarray, b: np.ndarray, t: np.ndarray, out: np.ndarray,

@@ -245,6 +245,10 @@ class _FusedBlend(NamedTuple):
     cycle: np.ndarray         # (K,) the clip itself wraps (`Clip.wrap_times`)
     loops: np.ndarray         # (K,) a looping player on a clip that does not cycle
     has_delta: np.ndarray     # (K,) root motion: the mover columns carry p_delta
+    any_stop: bool            # whether any of stops / loops / cycle / has_delta is set,
+    any_loop: bool            # decided at load time so the frame skips those passes
+    any_cycle: bool
+    any_delta: bool
 
 
 def _fusion_plan(st: RuntimeState, scope_id: int) -> _Fusion | None:
@@ -293,12 +297,15 @@ def _fused_blend(st: RuntimeState, pids: list[int]) -> _FusedBlend | None:
         return None
     clips = [g.clips[g.players[pid].clip] for pid in pids]
     ends = [g.players[pid].end for pid in pids]
+    stops = np.array([e == "stop" for e in ends])
+    cycle = np.array([c.clip.wrap == "cycle" for c in clips])
+    loops = np.array([c.clip.wrap != "cycle" and e == "loop" for c, e in zip(clips, ends)])
+    has_delta = np.array([pid in st.p_delta for pid in pids])
     return _FusedBlend(
-        tables, np.array(pids, dtype=np.intp), np.array([e == "stop" for e in ends]),
+        tables, np.array(pids, dtype=np.intp), stops,
         np.array([c.clip.start for c in clips]), np.array([c.clip.end for c in clips]),
-        np.array([c.duration for c in clips]), np.array([c.clip.wrap == "cycle" for c in clips]),
-        np.array([c.clip.wrap != "cycle" and e == "loop" for c, e in zip(clips, ends)]),
-        np.array([pid in st.p_delta for pid in pids]))
+        np.array([c.duration for c in clips]), cycle, loops, has_delta,
+        bool(stops.any()), bool(loops.any()), bool(cycle.any()), bool(has_delta.any()))
 
 
 def _fused_inputs(st: RuntimeState, fb: _FusedBlend, r: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -306,18 +313,21 @@ def _fused_inputs(st: RuntimeState, fb: _FusedBlend, r: np.ndarray) -> tuple[np.
     `_clip_times` then `Clip.wrap_times`, element for element —, their players' weights
     (K, m) and root-motion deltas (K, m, 6)."""
     t = st.p_time[fb.players[:, None], r]
-    if fb.loops.any():
+    if fb.any_loop:
         t = np.where(fb.loops[:, None], st.p_loops[fb.players[:, None], r] * fb.duration[:, None] + t, t)
     t = fb.start[:, None] + t
-    if fb.cycle.any():
+    if fb.any_cycle:
         start, dur = fb.start[:, None], fb.end[:, None] - fb.start[:, None]
         outside = fb.cycle[:, None] & ((t < start) | (t > fb.end[:, None]))
         if outside.any():
             with np.errstate(divide="ignore", invalid="ignore"):
                 wrapped = np.where(dur > 0.0, start + np.mod(t - start, np.where(dur > 0.0, dur, 1.0)), start)
             t = np.where(outside, wrapped, t)
-    w = np.where(fb.stops[:, None], ~st.p_done[fb.players[:, None], r], True).astype(np.float64)
-    if not fb.has_delta.any():
+    if fb.any_stop:
+        w = np.where(fb.stops[:, None], ~st.p_done[fb.players[:, None], r], True).astype(np.float64)
+    else:
+        w = np.ones(t.shape)             # players that never stop weigh 1 (`sample_player`)
+    if not fb.any_delta:
         return t, w, _NO_DELTA            # never read: no clip carries root motion
     delta = np.zeros((len(fb.players), r.shape[0], 6))
     for k in np.flatnonzero(fb.has_delta):
@@ -616,7 +626,6 @@ def _pose_op(st: RuntimeState, op: PoseOp, rows: np.ndarray, env: Env) -> tuple[
     if op.clip >= 0:
         floats, quats = st.graph.clips[op.clip].sample(values(op.time, env, m))
     else:
-        c = st.graph.layout.constants(st.dtype)
         floats = np.tile(op.floats.astype(st.dtype), (m, 1))
         quats = np.tile(op.quats.astype(st.dtype), (m, 1, 1))
     for col, expr in op.values:
