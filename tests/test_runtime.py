@@ -114,6 +114,27 @@ def test_set_and_get_check_types_and_ranges():
         crowd.update(0.0)
 
 
+def test_set_rejects_booleans_for_number_parameters_and_names_what_was_given():
+    crowd = load("blend").instantiate(3)
+    crowd.set("t", 0.25)
+    crowd.set("n", 4)
+    crowd.set("n", np.array([1.0, 2.0, 3.0]))            # whole floats are whole numbers
+    crowd.set("flag", np.array([0, 1, 1]))               # 0/1 still mean false/true
+    with pytest.raises(TypeError, match=r"parameter 't' is float: expected numbers, got a bool \(True\)"):
+        crowd.set("t", True)
+    with pytest.raises(TypeError, match=r"parameter 'n' is int: expected numbers, got a bool array \(False\)"):
+        crowd.set("n", np.array([False, True, True]))
+    with pytest.raises(TypeError, match=r"parameter 'flag' is bool: expected true/false \(or 0/1\), got 2"):
+        crowd.set("flag", np.array([0, 2, 1]))
+    with pytest.raises(TypeError, match=r"parameter 'n' is int: expected whole numbers, got 2.5"):
+        crowd.set("n", np.array([1.0, 2.5, 3.0]))
+    with pytest.raises(TypeError, match=r"parameter 't' is float: expected numbers, got <U1"):
+        crowd.set("t", "a")
+    # a refused value leaves the parameter as it was
+    np.testing.assert_array_equal(crowd.get("t"), [0.25] * 3)
+    np.testing.assert_array_equal(crowd.get("n"), [1, 2, 3])
+
+
 def test_one_graph_serves_independent_instance_sets():
     g = load("blend")
     a, b = g.instantiate(2), g.instantiate(3)

@@ -136,7 +136,9 @@ class InstanceSet:
         """Set a parameter for every instance: a scalar or an array of shape (count,).
 
         bool parameters take booleans (or 0/1), int parameters whole numbers, float
-        parameters finite numbers; values outside [min, max] are a ValueError."""
+        parameters finite numbers. A wrong type is a TypeError — booleans are only for
+        bool parameters, as for a document's `default:` (a mask passed where a number is
+        meant would otherwise read as 0/1); values outside [min, max] are a ValueError."""
         p = self.graph.parameters
         i = self._param_index(name)
         kind = p.types[i]
@@ -144,14 +146,18 @@ class InstanceSet:
         if arr.ndim not in (0, 1) or (arr.ndim == 1 and arr.shape[0] != self.count):
             raise ValueError(f"parameter {name!r}: expected a scalar or shape ({self.count},), got shape {arr.shape}")
         if arr.dtype.kind not in "biuf":
-            raise TypeError(f"parameter {name!r} ({kind}): expected numbers, got {arr.dtype}")
+            raise TypeError(f"parameter {name!r} is {kind}: expected numbers, got {arr.dtype}")
+        if arr.dtype.kind == "b" and kind != "bool":
+            raise TypeError(f"parameter {name!r} is {kind}: expected numbers, got "
+                            f"{'a bool' if arr.ndim == 0 else 'a bool array'} ({_first(arr)!r})")
         v = arr.astype(np.float64)
         if not np.isfinite(v).all():
             raise ValueError(f"parameter {name!r}: values must be finite")
         if kind == "bool" and not ((v == 0.0) | (v == 1.0)).all():
-            raise TypeError(f"parameter {name!r} is bool: expected true/false (or 0/1)")
+            raise TypeError(f"parameter {name!r} is bool: expected true/false (or 0/1), "
+                            f"got {_first(arr[~((v == 0.0) | (v == 1.0))])!r}")
         if kind == "int" and not (np.floor(v) == v).all():
-            raise TypeError(f"parameter {name!r} is int: expected whole numbers")
+            raise TypeError(f"parameter {name!r} is int: expected whole numbers, got {_first(arr[np.floor(v) != v])!r}")
         lo, hi = p.minimum[i], p.maximum[i]
         if v.size and (v.min() < lo or v.max() > hi):      # finite: min/max are exact
             bad = v[(v < lo) | (v > hi)]
@@ -430,3 +436,8 @@ def _state_of(machine, node: str, state: str) -> int:
     except KeyError:
         raise KeyError(f"machine {node!r} has no state {state!r}; states: "
                        f"{', '.join(s.name for s in machine.states)}") from None
+
+
+def _first(values: np.ndarray):
+    """The first of some given values as a Python scalar, to name it in an error."""
+    return np.asarray(values).flat[0].item()
