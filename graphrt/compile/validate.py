@@ -12,6 +12,13 @@ clips, loaded through `graphrt.formats` and cached, channel and mask checks). A 
 that fails stops the stages that need it (no DAG without a document, no channel checks
 without a rig) but never the independent checks, so one run lists everything.
 
+Schema errors do not stop the other checks: the reader's `Salvage` (the document with
+unknown keys ignored and each entry holding a schema error dropped,
+`graphrt.document.salvage`) goes through the same checks, which do not report a
+reference to a dropped entry and skip the whole-document verdicts (unused nodes,
+unreachable states, dead ends, events) where an entry is missing. The result of such a
+run has no document, DAG, rig or clips: it is invalid, and only its diagnostics count.
+
 The result carries what a compiler needs (`graphrt.runtime` builds on it): the document,
 the DAG, the rig and the loaded clips (as `graphrt.formats.load_clip` returned them,
 with the document's rig), plus the marks for later diagnostics.
@@ -32,6 +39,7 @@ from ..diagnostics import Diagnostic, FormatError, GraphError, Severity
 from ..document import models as m
 from ..document.limits import DEFAULT_LIMITS, Limits
 from ..document.reader import ReadResult, read_document
+from ..document.salvage import Salvage
 from ..rig import Rig
 from . import dag as D
 from .assets import DEFAULT_CACHE, AssetCache, AssetRoots, Resolved, freeze, resolve_reference, rig_fingerprint
@@ -47,7 +55,8 @@ RIG_SUFFIXES = (".skel", ".bvh", ".gltf", ".glb")
 class ValidationResult:
     """Everything validation found and built.
 
-    - `document`: the `GraphDocument` (None when the file could not be read as one);
+    - `document`: the `GraphDocument` (None when the file could not be read as one, or
+      had schema errors: the other checks then ran on a salvaged part of it);
     - `dag`: the typed DAG (`graphrt.compile.dag`; None without a document);
     - `diagnostics`: errors and warnings, sorted by position;
     - `rig`: the `Rig` (None when absent or unreadable);
@@ -126,16 +135,25 @@ def _validate(read: ReadResult, roots: AssetRoots, load_assets: bool, cache: Ass
               limits: Limits) -> ValidationResult:
     result = ValidationResult(read.document, None, list(read.diagnostics), marks=read.marks,
                               file=read.file, source_text=read.source_text)
-    if read.document is None:
+    partial = read.salvage if read.document is None else None
+    if read.document is None and partial is None:
         return result
-    checker = _Checker(read, roots, load_assets, cache or DEFAULT_CACHE, limits)
+    if partial is not None:
+        # the checks see the partial document; their paths and marks are the file's
+        read = dataclasses.replace(read, document=partial.document,
+                                   marks=_FileMarks(read.marks, partial.original_path))
+    checker = _Checker(read, roots, load_assets, cache or DEFAULT_CACHE, limits, partial)
     checker.run()
-    result.dag = checker.dag
-    result.rig = checker.rig
-    result.clips = checker.clips
+    found = checker.diags
+    if partial is None:
+        result.dag = checker.dag
+        result.rig = checker.rig
+        result.clips = checker.clips
+    else:
+        found = [dataclasses.replace(d, path=partial.original_path(d.path)) for d in found]
     seen: set = set()
     diags = []
-    for d in result.diagnostics + checker.diags:
+    for d in result.diagnostics + found:
         key = (d.code, d.line, d.column, d.message)
         if key not in seen:
             seen.add(key)
@@ -143,6 +161,20 @@ def _validate(read: ReadResult, roots: AssetRoots, load_assets: bool, cache: Ass
     diags.sort(key=lambda d: (d.line or 1 << 30, d.column, d.code))
     result.diagnostics = diags
     return result
+
+
+class _FileMarks:
+    """The file's marks, looked up by paths of a salvaged (partial) document."""
+
+    def __init__(self, marks: Any, to_file):
+        self._marks = marks
+        self._to_file = to_file
+
+    def locate(self, path: tuple, *, key: bool = False):
+        return self._marks.locate(self._to_file(path), key=key)
+
+    def within(self, path: tuple, offset: int):
+        return self._marks.within(self._to_file(path), offset)
 
 
 def _rig_invents_channels(rig: Rig) -> bool:
@@ -170,7 +202,7 @@ class _Checker:
     """One validation run over one document."""
 
     def __init__(self, read: ReadResult, roots: AssetRoots, load_assets: bool, cache: AssetCache,
-                 limits: Limits):
+                 limits: Limits, partial: Salvage | None = None):
         self.doc: m.GraphDocument = read.document  # type: ignore[assignment]
         self.marks = read.marks
         self.file = read.file
@@ -178,6 +210,7 @@ class _Checker:
         self.load_assets = load_assets
         self.cache = cache
         self.limits = limits
+        self.partial = partial        # what a salvaged document lost (None: the whole document)
         self.diags: list[Diagnostic] = []
         self.dag: nx.MultiDiGraph = D.build_dag(self.doc)
         self.scopes = D.scopes(self.dag)
@@ -203,6 +236,46 @@ class _Checker:
         self.diags.append(make(code, message, file=self.file, line=mark.line, column=mark.column,
                                path=path, hint=hint))
 
+    # -- a salvaged document ------------------------------------------------------------------
+    def dropped(self, path: tuple) -> bool:
+        """True when the entry at `path` was dropped for a schema error (a salvaged
+        document): a reference to it is not also unknown."""
+        return self.partial is not None and self.partial.covers(path)
+
+    def touched(self, prefix: tuple) -> bool:
+        """True when an entry at or below `prefix` was dropped, so a verdict on the
+        whole of it (unused nodes, reachable states) would judge an incomplete part."""
+        return self.partial is not None and self.partial.touched(prefix)
+
+    @property
+    def events_complete(self) -> bool:
+        """False when a dropped entry could declare or send events (the `events:` list,
+        a clip's markers, a node, a subgraph, a machine)."""
+        return not any(self.touched((key,)) for key in ("events", "clips", "nodes", "graphs", "machines"))
+
+    def reference_dropped(self, u: D.Unresolved) -> bool:
+        if u.what in ("node", "pose-port-value"):
+            where = ("nodes", u.name) if not u.scope else ("graphs", u.scope.removeprefix("graphs/"), "nodes", u.name)
+            return self.dropped(where) or self.dropped(("parameters", u.name))
+        if u.what == "clip":
+            return self.dropped(("clips", u.name))
+        if u.what == "graph":
+            return self.dropped(("graphs", u.name))
+        if u.what == "machine":
+            return self.dropped(("machines", u.name))
+        if u.what == "state":
+            return self.dropped(("machines", u.scope.removeprefix("machines/"), "states", u.name))
+        return False
+
+    def reads_dropped(self, nid: str, value: Any) -> bool:
+        """True when an expression reads a dropped parameter or a dropped node of its graph."""
+        if self.partial is None or self.partial.complete:
+            return False
+        from .expressions import names_read
+        scope = self.nodes[nid]["scope"] if nid in self.nodes else ""
+        local = ("nodes",) if not scope else ("graphs", scope.removeprefix("graphs/"), "nodes")
+        return any(self.dropped(("parameters", n)) or self.dropped(local + (n,)) for n in names_read(value))
+
     def run(self) -> None:
         self.check_references()
         self.check_parameters()
@@ -217,6 +290,8 @@ class _Checker:
     # -- references --------------------------------------------------------------------------
     def check_references(self) -> None:
         for u in self.dag.graph["unresolved"]:
+            if self.reference_dropped(u):
+                continue
             scope = self.scopes.get(u.scope)
             where = _scope_words(scope)
             hint = _did_you_mean(u.name, u.candidates)
@@ -297,6 +372,8 @@ class _Checker:
         from . import expressions as X
         check = X.checker(X.environment(self.doc.parameters), self.limits).check_value
         for nid, port, value, want, path in D.iter_value_inputs(self.dag):
+            if self.reads_dropped(nid, value):
+                continue
             node_names = self.local_node_names(nid)
             for code, message, offset, hint in check(value, want, node_names):
                 if code == "unknown-name" and message is None:
@@ -354,6 +431,8 @@ class _Checker:
         for name, value in action.set.items():
             vpath = path + ("set", name)
             p = params.get(name)
+            if p is None and self.dropped(("parameters", name)):
+                continue
             if p is None:
                 self.report("unknown-parameter", f"`set:` names '{name}' — no such parameter", vpath, key=True,
                             hint=_did_you_mean(name, params))
@@ -363,7 +442,7 @@ class _Checker:
                     self.report("set-out-of-range", f"sets '{name}' to {value:g}, outside its range "
                                 f"[{_fmt(p.min)}, {_fmt(p.max, True)}]", vpath)
         for i, event in enumerate(action.send):
-            if event not in self.known_events():
+            if event not in self.known_events() and self.events_complete:
                 self.report("unknown-event", f"`send:` names event '{event}', which is not declared, built in or a "
                             "clip marker/event", path + ("send", i), hint=_did_you_mean(event, self.known_events()))
 
@@ -414,6 +493,8 @@ class _Checker:
         for sid, scope in self.scopes.items():
             if scope.kind not in (D.GRAPH, D.SUBGRAPH) or scope.output is None or sid in broken:
                 continue   # with a dangling input, "unused" would only repeat that error
+            if self.touched(("nodes",) if not sid else ("graphs", scope.name)):
+                continue   # a dropped node's inputs would look unused
             needed = D.dependencies(self.dag, scope.output) | {scope.output}
             for n in scope.nodes:
                 if n not in needed:
@@ -478,6 +559,7 @@ class _Checker:
         known = self.known_events()
         anywhere = set(self.doc.events) | set(HOST_EVENTS) | self.sent_by_actions()
         handled: set[str] = set()
+        events_complete = self.events_complete
         for mname, machine in self.doc.machines.items():
             sid = D.machine_scope_id(mname)
             mpath = ("machines", mname)
@@ -492,6 +574,9 @@ class _Checker:
                     live.append(True)
                     continue
                 handled.add(tr.on)
+                if not events_complete:
+                    live.append(True)       # what is sent is not fully known: no verdict
+                    continue
                 if tr.on not in known:
                     self.report("unknown-event", f"`on: {tr.on}` — no such event: it is not declared under "
                                 "`events:`, built in (END, NEAR_GROUND, HIT_WALL) or a clip marker/event",
@@ -511,9 +596,13 @@ class _Checker:
                     self.report("event-never-sent", f"the transition waits for {tr.on}, which {where} never sends",
                                 tpath + ("on",), hint=self.never_sent_hint(tr, states))
                 live.append(ok)
+            if self.touched(mpath):
+                continue        # a state or transition was dropped: no verdict on the rest
             self.check_reachability(mname, machine, mpath)
-            self.check_ways_out(mname, machine, mpath, live, sends)
-        self.check_unhandled(handled)
+            if events_complete:
+                self.check_ways_out(mname, machine, mpath, live, sends)
+        if events_complete:
+            self.check_unhandled(handled)
 
     def never_sent_hint(self, tr: m.TransitionSpec, states: dict[str, m.StateSpec]) -> str | None:
         st = states.get(tr.from_)
@@ -615,6 +704,8 @@ class _Checker:
 
     def load_rig(self) -> Rig | None:
         spec = self.doc.rig
+        if spec is None and self.dropped(("rig",)):
+            return None           # reported by the schema check; no rig to load
         if spec is None:
             return self.rig_from_clips()
         if isinstance(spec, m.RigSpec):
@@ -710,7 +801,8 @@ class _Checker:
             resolved = self.resolve(c.source, path)
             if resolved is None or not self.load_assets:
                 continue
-            if rig is None and resolved.suffix.lower() == ".anim" and self.doc.rig is not None:
+            if rig is None and resolved.suffix.lower() == ".anim" and (
+                    self.doc.rig is not None or self.dropped(("rig",))):
                 continue      # the rig failed: an .anim clip cannot be read meaningfully without it
             options = {k: v for k, v in (("scale", c.scale), ("quaternions", c.quaternions)) if v is not None}
             animation = c.animation
@@ -794,7 +886,7 @@ class _Checker:
             for i, part in enumerate(a["spec"].parts):
                 ppath = a["path"] + ("parts", i, "mask")
                 if isinstance(part.mask, str):
-                    if part.mask not in self.masks:
+                    if part.mask not in self.masks and not self.dropped(("masks", part.mask)):
                         self.report("unknown-mask", f"mask '{part.mask}' is not a mask of rig '{rig.name}' or of the "
                                     "document's `masks:`", ppath,
                                     hint=_did_you_mean(part.mask, self.masks) or "or give a list of globs, e.g. ['spine*']")

@@ -9,7 +9,8 @@ misspelt keys and choices), so no caller ever sees a `ValidationError`.
 Order of checks, cheapest first: file size (before reading), binary data, UTF-8, syntax
 and structural limits (while streaming), the `graphrt:` version, the graph size, then
 the models. A wrong version stops there: the rest of the document may follow another
-format.
+format. When only the models fail, the result also carries a `Salvage` (the document
+without its bad entries) so the validator can still run its other checks.
 """
 from __future__ import annotations
 
@@ -28,6 +29,7 @@ from ..diagnostics import Diagnostic, GraphError, Severity
 from . import models
 from .limits import DEFAULT_LIMITS, Limits
 from .models import FORMAT_VERSION, NODE_TAG_PREFIX, NODE_TYPES, GraphDocument
+from .salvage import Salvage, salvage as salvage_document
 from .yamlmarks import NO_MARK, Marks, Parsed, Problem, parse_json, parse_yaml
 
 DocumentFormat = Literal["yaml", "json"]
@@ -39,6 +41,8 @@ class ReadResult:
 
     `document` is None when any error was found; `data` is the parsed mapping (None when
     the text could not be parsed), `marks` its positions, `source_text` the decoded text.
+    `salvage`: when only the models rejected the document, the part of it they could
+    read (`graphrt.document.salvage`), for the validator's other checks; else None.
     """
 
     document: GraphDocument | None
@@ -48,6 +52,7 @@ class ReadResult:
     data: Any = None
     file: str | None = None
     format: DocumentFormat = "yaml"
+    salvage: Salvage | None = None
 
     @property
     def ok(self) -> bool:
@@ -188,6 +193,7 @@ def _validate(result: ReadResult, parsed: Parsed, limits: Limits) -> None:
         document = GraphDocument.model_validate(data)
     except ValidationError as exc:
         result.diagnostics.extend(_translate(exc, data, marks, file))
+        result.salvage = salvage_document(data, exc, lambda err: _locate(err).path)
         return
     if not any(d.is_error for d in result.diagnostics):
         result.document = document
