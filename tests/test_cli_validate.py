@@ -13,14 +13,27 @@ import pytest
 from graphrt.cli.main import main
 from graphrt.compile.codes import all_codes
 
-from test_validate import ASSETS, CORPUS, VALID, corpus_files, expectations
+from test_validate import ASSETS, CORPUS, LIMITS, VALID, corpus_files, expectations
 
 PROJECT = Path(__file__).resolve().parent.parent
 
-# Corpus files that need lowered limits to trip (their `# limits:` line) are checked
-# through the API in test_validate.py; here the CLI runs with its default limits.
-CLI_CORPUS = [p for p in corpus_files()
-              if not p.exists() or "# limits:" not in p.read_bytes().decode("utf-8", "replace")]
+# Every corpus file trips with the default limits, except the two whose real content
+# would be megabytes (a file over 4 MiB; 500,000 values): their `# limits:` line lowers
+# the limit, which the CLI gets as `--limit NAME=N`.
+CLI_CORPUS = corpus_files()
+LOWERED = {"too_large.yaml", "too_many_values.yaml"}
+
+
+def limit_args(path: Path) -> list[str]:
+    """`--limit NAME=N` for a corpus file's `# limits:` line (none for most files)."""
+    if not path.exists():
+        return []
+    found = LIMITS.search(path.read_bytes().decode("utf-8", "replace"))
+    return ["--limit", f"{found.group(1)}={found.group(2)}"] if found else []
+
+
+def test_only_the_megabyte_cases_lower_the_limits():
+    assert {p.name for p in corpus_files() if limit_args(p)} == LOWERED
 
 
 def run_cli(capsys, *argv: str) -> tuple[int, str, str]:
@@ -35,6 +48,7 @@ def test_each_invalid_file_exits_1_with_its_code(capsys, path: Path, fmt: str):
     expected, _ = expectations(path)
     only_warnings = all(all_codes()[c].severity.value == "warning" for c, _l, _c in expected)
     args = [str(path), "--root", str(ASSETS), "--format", fmt] + (["--strict"] if only_warnings else [])
+    args += limit_args(path)
     code, out, err = run_cli(capsys, *args)
     assert code == 1, out + err
     assert "Traceback" not in out + err
@@ -89,6 +103,10 @@ def test_folders_and_globs_are_expanded(capsys, tmp_path: Path):
     ["--frobnicate", "x.yaml"],                # an unknown option
     [str(VALID), "--root", "no/such/dir"],     # a --root that does not exist
     [str(VALID), "--format", "xml"],           # an unknown format
+    [str(VALID), "--limit", "max_byte=10"],    # an unknown limit
+    [str(VALID), "--limit", "max_bytes=ten"],  # not a number
+    [str(VALID), "--limit", "max_bytes=0"],    # not a limit
+    [str(VALID), "--limit", "max_bytes"],      # no value
 ])
 def test_usage_errors_exit_2(capsys, argv):
     with pytest.raises(SystemExit) as info:
@@ -102,6 +120,16 @@ def test_an_oversized_document_exits_1(capsys, tmp_path: Path):
     big.write_text("graphrt: 1\n" + "# padding\n" * 600_000)     # about 6 MB
     code, out, _ = run_cli(capsys, str(big))
     assert code == 1 and "error[too-large]" in out
+
+
+def test_a_lowered_limit_applies_to_every_file_and_worker(capsys):
+    files = [str(VALID / "blend.yaml"), str(VALID / "machine.yaml")]
+    assert run_cli(capsys, *files)[0] == 0
+    for jobs in ("1", "2"):
+        code, out, _ = run_cli(capsys, *files, "--limit", "max_bytes=200", "--jobs", jobs)
+        assert code == 1 and out.count("error[too-large]") == 2, out
+    code, out, _ = run_cli(capsys, *files, "--limit", "max_string=5", "--limit", "max_bytes=100_000")
+    assert code == 1 and out.count("error[too-long-string]") == 2, out
 
 
 def test_list_codes_prints_the_catalogue(capsys):

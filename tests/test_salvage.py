@@ -140,8 +140,8 @@ def _replaced(value, path, new):
 
 
 # Not the top-level collections: `graphs: {}` is a valid document without the subgraph,
-# whose users then truly name an unknown graph.
-PATHS = [p for p in _paths(BASE) if len(p) > 1]
+# whose users then truly name an unknown graph; not `set:`, whose keys are names.
+PATHS = [p for p in _paths(BASE) if len(p) > 1 and p[-1] != "set"]
 REFERENCE_CODES = {"unknown-node", "unknown-clip", "unknown-graph", "unknown-machine", "unknown-state",
                    "unknown-name", "unknown-parameter", "unused-node"}
 

@@ -1,4 +1,5 @@
-"""`graphrt validate PATH... [--root DIR]... [--strict] [--list-codes] [--format text|json|github]`
+"""`graphrt validate PATH... [--root DIR]... [--strict] [--list-codes] [--format text|json|github]
+[--limit NAME=N]...`
 
 Checks graph documents and the rig/clip files they name; prints every problem found.
 PATH is a file, a folder (searched recursively for *.yaml, *.yml, *.json, skipping
@@ -8,6 +9,9 @@ shell leaves it alone).
 Exit codes: 0 every document valid (warnings allowed unless --strict); 1 a problem in
 the input (an invalid, oversized or unreadable document, or a file it names); 2 a usage
 error (an unknown option, no PATH, a PATH that does not exist or matches nothing).
+
+``--limit NAME=N`` changes one of the reader's limits (`graphrt.document.limits.Limits`,
+docs/format.md "Limits"), e.g. ``--limit max_bytes=1000000`` for a stricter CI.
 
 Output formats (docs/validation.md):
 - ``text``: one line per problem, ``FILE:LINE:COL: error[CODE]: message (hint)``, then a
@@ -19,6 +23,7 @@ Output formats (docs/validation.md):
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import gc
 import glob
 import json
@@ -27,6 +32,7 @@ import sys
 from pathlib import Path
 
 from ..diagnostics import Diagnostic, Severity
+from ..document.limits import DEFAULT_LIMITS, Limits
 
 DOCUMENT_SUFFIXES = (".yaml", ".yml", ".json")
 JSON_VERSION = 1
@@ -41,6 +47,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--list-codes", action="store_true", help="print the catalogue of codes and exit")
     parser.add_argument("--format", choices=("text", "json", "github"), default="text",
                         help="output format (default: text)")
+    parser.add_argument("--limit", action="append", default=[], metavar="NAME=N",
+                        help="change a reader limit, e.g. max_bytes=1000000 (repeatable; names: "
+                             + ", ".join(f.name for f in dataclasses.fields(Limits)) + ")")
     parser.add_argument("--jobs", type=int, default=0, metavar="N",
                         help="worker processes for many files (default: one per CPU when there are "
                              f"{PARALLEL_FROM}+ files; 1: none)")
@@ -49,6 +58,23 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def _usage(message: str) -> int:
     print(f"graphrt validate: error: {message}", file=sys.stderr)
     return 2
+
+
+def parse_limits(items: list[str]) -> tuple[Limits, str | None]:
+    """`Limits` with each ``NAME=N`` of `items` applied, or a usage problem."""
+    names = {f.name for f in dataclasses.fields(Limits)}
+    changes: dict[str, int] = {}
+    for item in items:
+        name, sep, value = item.partition("=")
+        if not sep or name not in names:
+            return DEFAULT_LIMITS, f"--limit {item}: give NAME=N with NAME one of {', '.join(sorted(names))}"
+        try:
+            changes[name] = int(value.replace("_", ""))
+        except ValueError:
+            return DEFAULT_LIMITS, f"--limit {item}: {value!r} is not a whole number"
+        if changes[name] < 1:
+            return DEFAULT_LIMITS, f"--limit {item}: a limit must be 1 or more"
+    return dataclasses.replace(DEFAULT_LIMITS, **changes), None
 
 
 def expand_paths(paths: list[str]) -> tuple[list[Path], str | None]:
@@ -100,7 +126,10 @@ def run(args: argparse.Namespace) -> int:
 
     if args.jobs < 0:
         return _usage("--jobs must be 0 (automatic) or more")
-    reports = validate_all(files, args.root, args.strict, args.jobs)
+    limits, problem = parse_limits(args.limit)
+    if problem is not None:
+        return _usage(problem)
+    reports = validate_all(files, args.root, args.strict, args.jobs, limits)
 
     out = sys.stdout
     if args.format == "json":
@@ -133,13 +162,14 @@ def _worker_init() -> None:
     gc.disable()
 
 
-def validate_one(path: Path, roots: list[str], strict: bool) -> tuple[str, bool, list[Diagnostic]]:
+def validate_one(path: Path, roots: list[str], strict: bool,
+                 limits: Limits = DEFAULT_LIMITS) -> tuple[str, bool, list[Diagnostic]]:
     """(file, passed, diagnostics) for one document; never raises."""
     from ..compile.validate import validate_file
     if not gc.isenabled():
         _paused_gc_step()
     try:
-        diags = validate_file(path, roots).diagnostics
+        diags = validate_file(path, roots, limits=limits).diagnostics
     except Exception as exc:  # a bug of ours must not print a traceback
         diags = [Diagnostic("internal-error", f"graphrt failed while validating this file: "
                             f"{type(exc).__name__}: {exc}", file=str(path),
@@ -148,7 +178,8 @@ def validate_one(path: Path, roots: list[str], strict: bool) -> tuple[str, bool,
     return str(path), not failed, diags
 
 
-def validate_all(files: list[Path], roots: list[str], strict: bool, jobs: int = 0) -> list:
+def validate_all(files: list[Path], roots: list[str], strict: bool, jobs: int = 0,
+                 limits: Limits = DEFAULT_LIMITS) -> list:
     """Reports for `files`, in order. Many files are spread over worker processes (each
     keeps its own asset cache); `jobs` 0 picks one per CPU from PARALLEL_FROM files on."""
     workers = jobs or (os.cpu_count() or 1)
@@ -159,19 +190,19 @@ def validate_all(files: list[Path], roots: list[str], strict: bool, jobs: int = 
     gc.disable()
     try:
         if workers <= 1:
-            return [validate_one(f, roots, strict) for f in files]
+            return [validate_one(f, roots, strict, limits) for f in files]
         import concurrent.futures
         import functools
         # The first file here: its imports and loaded assets are inherited by forked workers.
-        first = validate_one(files[0], roots, strict)
+        first = validate_one(files[0], roots, strict, limits)
         rest = files[1:]
         chunk = max(1, len(rest) // (workers * 4))
         try:
             with concurrent.futures.ProcessPoolExecutor(max_workers=workers, initializer=_worker_init) as pool:
-                return [first] + list(pool.map(functools.partial(validate_one, roots=roots, strict=strict), rest,
+                return [first] + list(pool.map(functools.partial(validate_one, roots=roots, strict=strict, limits=limits), rest,
                                                chunksize=chunk))
         except (OSError, concurrent.futures.process.BrokenProcessPool):
-            return [first] + [validate_one(f, roots, strict) for f in rest]    # no processes: inline
+            return [first] + [validate_one(f, roots, strict, limits) for f in rest]    # no processes: inline
     finally:
         if enabled:
             gc.enable()
