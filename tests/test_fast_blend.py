@@ -160,13 +160,48 @@ def test_sincos_polynomial_matches_numpy():
     np.testing.assert_allclose(got, np.stack([np.sin(wide), np.cos(wide)], axis=1), rtol=0, atol=3e-16)
 
 
-def test_atan2_pos_matches_libm():
+@pytest.mark.parametrize("dtype", DTYPES)
+def test_half_angle_matches_libm(dtype):
+    """`half_angle`: atan2(|v|, |w|) and 1/|v| of quaternions of any angle and norm (also
+    both branches of the π/6 reduction, |v| = |w|, tiny and zero vectors, q = 0)."""
     rng = np.random.default_rng(0)
-    y = np.concatenate([rng.uniform(0, 1, 3000), np.logspace(-20, 0, 100), [0.0, 1.0, 0.0]])
-    x = np.concatenate([rng.uniform(0, 1, 3000), np.ones(100), [0.0, 0.0, 1.0]])
-    for a, b in ((y, x), (x, y)):
-        got = np.array([M.atan2_pos(float(u), float(v)) for u, v in zip(a, b)])
-        np.testing.assert_allclose(got, np.arctan2(a, b), rtol=0, atol=5e-16)
+    q = rng.normal(size=(4000, 4)) * rng.uniform(0.2, 5.0, (4000, 1))
+    q[:100, 1:] *= np.logspace(-20, 0, 100)[:, None]              # small angles, down to |v| < 1e-12
+    q[100:200, 0] *= np.logspace(-20, 0, 100)                      # angles near π
+    q[200] = [1.0, 0.0, 0.0, 0.0]
+    q[201] = [-2.0, 0.0, 0.0, 0.0]
+    q[202] = [0.0, 0.0, 0.0, 0.0]
+    q[203] = [0.5, 0.5, 0.0, 0.0]                                  # |v| = |w|: φ = π/4
+    q[204] = [1.0, math.tan(math.pi / 12), 0.0, 0.0]               # at the reduction's switch
+    q = q.astype(dtype)
+    got = np.array([M.half_angle(*row) for row in q], dtype=np.float64)
+    q64 = q.astype(np.float64)
+    vn = np.sqrt((q64[:, 1:] ** 2).sum(axis=1))
+    small = vn < 1e-12
+    want = np.arctan2(vn, np.abs(q64[:, 0]))
+    tol = 5e-16 if dtype == np.float64 else 3e-7
+    np.testing.assert_allclose(got[:, 0], want, rtol=0, atol=tol)
+    np.testing.assert_array_equal(got[:, 2] != 0, small)
+    np.testing.assert_allclose(got[~small, 1] * vn[~small], 1.0, rtol=0, atol=8 * np.finfo(dtype).eps)
+    assert got[200, 0] == 0.0 and got[201, 0] == 0.0 and got[202, 0] == 0.0
+
+
+def test_atan_coefficients_are_the_economised_series():
+    """`atan_twelfth`'s polynomials: atan's series economised on [0, tan²(π/12)] (as the
+    slerp's sines, `test_fast_sampling._economised`), within float rounding of libm."""
+    from fractions import Fraction
+
+    from test_fast_sampling import _economised
+    top = math.tan(math.pi / 12) ** 2 * 1.0001
+    series = [Fraction((-1) ** k, 2 * k + 1) for k in range(40)]       # atan(x)/x in x²
+    for degree, coefficients, dtype in ((8, (M._T1, M._T2, M._T3, M._T4, M._T5, M._T6, M._T7, M._T8), np.float64),
+                                        (4, (M._T1_32, M._T2_32, M._T3_32, M._T4_32), np.float32)):
+        want = [dtype(float(v)) for v in _economised(series, degree, top)]
+        assert want[0] == 1.0 and [dtype(v) for v in coefficients] == want[1:]
+        x = np.linspace(-math.sqrt(top), math.sqrt(top), 4001).astype(dtype)
+        got = np.array([M.atan_twelfth(v) for v in x], dtype=np.float64)
+        tol = 2.5e-16 if dtype == np.float64 else 8e-8                 # ≈ 1 ulp
+        np.testing.assert_allclose(got, np.arctan(x.astype(np.float64)), rtol=tol, atol=0)
 
 
 def test_wrap_rounds_half_to_even_like_numpy():

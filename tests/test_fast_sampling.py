@@ -550,14 +550,14 @@ def test_sine_and_cosine_coefficients_are_the_economised_series():
     from fractions import Fraction
     from math import factorial, pi
 
-    import graphrt.fast.sampling as fs
+    import graphrt.fast._math as fm
     top = (pi / 4) ** 2 * 1.000001            # h² up to (π/4)², a hair beyond
     sin_h = [Fraction((-1) ** k, factorial(2 * k + 1)) for k in range(14)]      # sin(h)/h in h²
     cos_h = [Fraction((-1) ** k, factorial(2 * k)) for k in range(14)]
-    cases = [(sin_h, 6, (fs._S1, fs._S2, fs._S3, fs._S4, fs._S5, fs._S6), np.float64),
-             (cos_h, 6, (fs._C1, fs._C2, fs._C3, fs._C4, fs._C5, fs._C6), np.float64),
-             (sin_h, 3, (fs._S1_32, fs._S2_32, fs._S3_32), np.float32),
-             (cos_h, 4, (fs._C1_32, fs._C2_32, fs._C3_32, fs._C4_32), np.float32)]
+    cases = [(sin_h, 6, (fm._SH1, fm._SH2, fm._SH3, fm._SH4, fm._SH5, fm._SH6), np.float64),
+             (cos_h, 6, (fm._CH1, fm._CH2, fm._CH3, fm._CH4, fm._CH5, fm._CH6), np.float64),
+             (sin_h, 3, (fm._SH1_32, fm._SH2_32, fm._SH3_32), np.float32),
+             (cos_h, 4, (fm._CH1_32, fm._CH2_32, fm._CH3_32, fm._CH4_32), np.float32)]
     for series, degree, coefficients, dtype in cases:
         want = [dtype(float(v)) for v in _economised(series, degree, top)]
         assert want[0] == 1.0                  # the constant term rounds to 1: exact at 0

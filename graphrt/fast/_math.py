@@ -35,7 +35,7 @@ from . import refresh_kernel_cache
 refresh_kernel_cache()
 
 __all__ = ["JIT", "like", "single", "wrap", "sincos", "sincos_half_pi", "slerp_weights", "qmul", "qpow", "qpow_within_one", "sign",
-           "geo_lerp", "acos01", "asin_half", "atan2_pos"]
+           "geo_lerp", "acos01", "asin_half", "atan_twelfth", "half_angle"]
 
 #: The options of every kernel and helper of graphrt.fast. With numba's default (Python)
 #: error model a float ``a / b`` checks for a zero divisor (ZeroDivisionError), which stops
@@ -146,6 +146,68 @@ def sincos_half_pi(x):
     return s, c
 
 
+# `_sin_cos`: the sin/cos of slerps and powers (`qpow_within_one`; `graphrt.fast.sampling`
+# and `graphrt.fast.fused` sample with it). Taylor series of sin(h)/h and cos(h) in h² economised
+# on h in [0, π/4] (the top terms traded for lower-degree Chebyshev corrections, in exact
+# rational arithmetic; coefficients then rounded): fewer terms for the same accuracy.
+# float64: 7 coefficients each, within 5e-17 of the true functions before rounding
+# (measured 4.5e-16 on [0, π/2] after rounding, as the plain series to h¹⁵ / h¹⁶);
+# float32: 4 and 5, within 3e-9 (float32 resolves 6e-8).
+# Only FMA contraction is allowed ("contract"): a·b + c fused in one rounding, the same on
+# every call site (the helpers are inlined whole), no reordering.
+_SC_JIT = dict(JIT, fastmath={"contract"})
+_SH1, _SH2, _SH3, _SH4, _SH5, _SH6 = (
+    -0.16666666666666616, 0.008333333333320366, -0.00019841269828652975, 2.7557313377234388e-06,
+    -2.5050717094062588e-08, 1.589474312036027e-10)
+_CH1, _CH2, _CH3, _CH4, _CH5, _CH6 = (
+    -0.4999999999999925, 0.04166666666647237, -0.0013888888869983212, 2.480157853998339e-05,
+    -2.755523408914088e-07, 2.063046539838029e-09)
+
+
+@numba.njit(**_SC_JIT)
+def _sin_cos64(x: float):
+    """sin and cos of x in [−π/2, π/2]: polynomials of the half angle h = x/2 (|h| ≤ π/4) and
+    the double-angle formulas. Plain multiply-adds, so the joint loop around it
+    vectorises where libm calls would not."""
+    h = 0.5 * x
+    h2 = h * h
+    s = h * (1.0 + h2 * (_SH1 + h2 * (_SH2 + h2 * (_SH3 + h2 * (_SH4 + h2 * (_SH5 + h2 * _SH6))))))
+    c = 1.0 + h2 * (_CH1 + h2 * (_CH2 + h2 * (_CH3 + h2 * (_CH4 + h2 * (_CH5 + h2 * _CH6)))))
+    return 2.0 * s * c, c * c - s * s
+
+
+# float32 coefficients as typed globals keep the arithmetic in float32.
+_F32 = np.float32
+_SH1_32, _SH2_32, _SH3_32 = (
+    _F32(-0.16666650686555776), _F32(0.008332036327861742), _F32(-0.00019503962791082917))
+_CH1_32, _CH2_32, _CH3_32, _CH4_32 = (
+    _F32(-0.49999999615144103), _F32(0.041666616715725045), _F32(-0.001388661860047685),
+    _F32(2.437987989509031e-05))
+_ONE32, _HALF32, _TWO32 = _F32(1), _F32(0.5), _F32(2)
+
+
+@numba.njit(**_SC_JIT)
+def _sin_cos32(x):
+    """`_sin_cos64` in float32 arithmetic (twice the lanes per vector instruction)."""
+    h = _HALF32 * x
+    h2 = h * h
+    s = h * (_ONE32 + h2 * (_SH1_32 + h2 * (_SH2_32 + h2 * _SH3_32)))
+    c = _ONE32 + h2 * (_CH1_32 + h2 * (_CH2_32 + h2 * (_CH3_32 + h2 * _CH4_32)))
+    return _TWO32 * s * c, c * c - s * s
+
+
+def _sin_cos(x):
+    """sin and cos of x in [−π/2, π/2] in x's precision (compiled code only)."""
+    raise NotImplementedError("compiled code only")
+
+
+@overload(_sin_cos, jit_options={"nogil": True, "fastmath": False, "boundscheck": False})
+def _sin_cos_typed(x):
+    if isinstance(x, numba.types.Float) and x.bitwidth == 32:
+        return lambda x: _sin_cos32(x)
+    return lambda x: _sin_cos64(x)
+
+
 # π/2 = _PIO2_HI + _PIO2_LO + _PIO2_LO2, _PIO2_HI with 24 significant bits (a float32): q·_PIO2_HI
 # is exact in float64 for |q| < 2²⁹, so the reduction below loses nothing there.
 _PIO2_HI = float(np.float32(HALF_PI))
@@ -221,20 +283,68 @@ def acos01(c):
     return like(c, 2.0) * a if big else like(c, HALF_PI) - a
 
 
-@numba.njit(inline="always", **JIT)
-def atan2_pos(y, x):
-    """atan2(y, x) for y, x ≥ 0 (an angle in [0, π/2]; 0 for (0, 0)), branch-free: with
-    ``s = y/r``, ``c = x/r``: asin s while s ≤ 1/2, else arccos c (`acos01`'s two ways)."""
-    one = like(x, 1.0)
-    r = np.sqrt(y * y + x * x)
-    inv = np.divide(one, one if r == like(x, 0.0) else r)
-    s = y * inv
-    c = x * inv
-    small = s <= like(x, 0.5)
-    big_c = c > like(x, 0.5)
-    arg = s if small else (np.sqrt((one - c) * like(x, 0.5)) if big_c else c)
-    a = asin_half(arg)
-    return a if small else (like(x, 2.0) * a if big_c else like(x, HALF_PI) - a)
+# atan x = x + x·y·P(y), y = x², for |x| ≤ tan(π/12): atan's series in y economised on
+# [0, tan²(π/12)] as `_sin_cos`'s (from 40 terms, in exact rationals, then rounded); float64
+# P of degree 7, within 1.4e-16 of atan relative (0.6 ulp); float32 of degree 3, 6e-8.
+_T1, _T2, _T3, _T4, _T5, _T6, _T7, _T8 = (
+    -0.3333333333332992, 0.19999999998725432, -0.14285714102369057, 0.11111097872572194,
+    -0.09090370369859835, 0.07679355734251349, -0.06483080324126642, 0.044385499970151863)
+_T1_32, _T2_32, _T3_32, _T4_32 = (
+    _F32(-0.3333331346511841), _F32(0.19997729361057281), _F32(-0.14195670187473297), _F32(0.0962979719042778))
+_TAN_PI_12 = 0.2679491924311227
+_SQRT3 = 1.7320508075688772
+_PI_6 = math.pi / 6.0
+
+
+@numba.njit(**_SC_JIT)
+def atan_twelfth(x):
+    """atan x for |x| ≤ tan(π/12) (a hair beyond is fine), in x's float type."""
+    y = x * x
+    if single(x):
+        p = like(x, _T4_32)
+        p = p * y + like(x, _T3_32)
+        p = p * y + like(x, _T2_32)
+        p = p * y + like(x, _T1_32)
+    else:
+        p = like(x, _T8)
+        p = p * y + like(x, _T7)
+        p = p * y + like(x, _T6)
+        p = p * y + like(x, _T5)
+        p = p * y + like(x, _T4)
+        p = p * y + like(x, _T3)
+        p = p * y + like(x, _T2)
+        p = p * y + like(x, _T1)
+    return x + x * (y * p)
+
+
+@numba.njit(**_SC_JIT)
+def half_angle(w, x, y, z):
+    """``(φ, 1/|v|, small)`` of q = (w, v): φ = atan2(|v|, |w|) in [0, π/2], the half
+    angle of ±q with w ≥ 0, 1/|v|, and ``small``: |v| < 1e-12, where 1/|v| is not
+    computed (a power takes ``sin fφ/|v|`` as f there).
+
+    One square root and one division: with a = min(|v|, |w|), b = max, t = a/b ≤ 1 and,
+    above tan(π/12), ``atan t = π/6 + atan((√3a − b)/(√3b + a))`` (an argument within
+    ±tan(π/12) again); φ = atan t, or π/2 − atan t when |v| > |w|. The three quotients
+    a/b, (√3a − b)/(√3b + a) and 1/|v| come from one reciprocal of b·(√3b + a)·|v|. The
+    asin form (`acos01`) needed |q| first: three square roots and two divisions, the
+    costliest instructions of a power (≈ 0.5 and 0.3 ns per value in float64 here)."""
+    one = like(w, 1.0)
+    vn = np.sqrt(x * x + y * y + z * z)
+    aw = abs(w)
+    big = vn > aw
+    a = aw if big else vn
+    b = vn if big else aw
+    small = vn < like(w, 1e-12)
+    vv = one if small else vn
+    e = like(w, _SQRT3) * b + a
+    prod = b * e * vv
+    d = np.divide(one, one if prod == like(w, 0.0) else prod)     # q = 0: φ = 0, as atan2(0, 0)
+    t = a * (e * vv) * d
+    far = t > like(w, _TAN_PI_12)
+    at = atan_twelfth((like(w, _SQRT3) * a - b) * (b * vv) * d if far else t)
+    ang = like(w, _PI_6) + at if far else at
+    return (like(w, HALF_PI) - ang if big else ang), (b * e) * d, small
 
 
 @numba.njit(inline="always", **JIT)
@@ -267,40 +377,31 @@ def qmul(aw, ax, ay, az, bw, bx, by, bz):
 
 
 @numba.njit(inline="always", **JIT)
-def _qpow_angle(w, x, y, z):
-    """``(sign of w, |v|, φ)`` of q = (w, v): φ = atan2(|v|, |w|), the half angle of ±q
-    with w ≥ 0, in [0, π/2]."""
-    vn = np.sqrt(x * x + y * y + z * z)
-    return np.copysign(like(w, 1.0), w), vn, atan2_pos(vn, abs(w))
-
-
-@numba.njit(inline="always", **JIT)
-def _qpow_scaled(sgn, vn, s, c, x, y, z, f):
-    """``(cos fφ, ±sin fφ · v/|v|)`` from s = sin fφ, c = cos fφ; ``sin fφ/|v| → f``
-    for |v| < 1e-12."""
-    k = f if vn < like(x, 1e-12) else np.divide(s, vn)
-    k = k * sgn
+def _qpow_scaled(w, x, y, z, f, inv_vn, small, s, c):
+    """``(cos fφ, ±sin fφ · v/|v|)`` from s = sin fφ, c = cos fφ (`half_angle`);
+    ``sin fφ/|v| → f`` for |v| < 1e-12; the sign of w taken back."""
+    k = f if small else s * inv_vn
+    k = k * np.copysign(like(w, 1.0), w)
     return c, k * x, k * y, k * z
 
 
 @numba.njit(inline="always", **JIT)
 def qpow(w, x, y, z, f):
     """``q^f = slerp(1, q, f)`` the short way for any real f (`kernels.qpow`): with half
-    angle ``φ = atan2(|v|, |w|)``, ``(cos fφ, ±sin fφ · v/|v|)``, and ``sin fφ/|v| → f``
-    for |v| < 1e-12."""
-    sgn, vn, half = _qpow_angle(w, x, y, z)
+    angle ``φ = atan2(|v|, |w|)`` (`half_angle`), ``(cos fφ, ±sin fφ · v/|v|)``, and
+    ``sin fφ/|v| → f`` for |v| < 1e-12."""
+    half, inv_vn, small = half_angle(w, x, y, z)
     s, c = sincos(f * half)
-    return _qpow_scaled(sgn, vn, s, c, x, y, z, f)
+    return _qpow_scaled(w, x, y, z, f, inv_vn, small, s, c)
 
 
 @numba.njit(inline="always", **JIT)
 def qpow_within_one(w, x, y, z, f):
-    """`qpow` for |f| ≤ 1: fφ then lies in [−π/2, π/2], where `sincos_half_pi` needs
-    no quadrant reduction (about 20 % of `qpow`'s cost; values agree with it to
-    rounding)."""
-    sgn, vn, half = _qpow_angle(w, x, y, z)
-    s, c = sincos_half_pi(f * half)
-    return _qpow_scaled(sgn, vn, s, c, x, y, z, f)
+    """`qpow` for |f| ≤ 1: fφ then lies in [−π/2, π/2], where `_sin_cos` needs no
+    quadrant reduction (values agree with `qpow` to rounding)."""
+    half, inv_vn, small = half_angle(w, x, y, z)
+    s, c = _sin_cos(f * half)
+    return _qpow_scaled(w, x, y, z, f, inv_vn, small, s, c)
 
 
 @numba.njit(inline="always", **JIT)

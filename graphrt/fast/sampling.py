@@ -37,10 +37,9 @@ from typing import NamedTuple
 
 import numba
 import numpy as np
-from numba.extending import overload
-
 from ..clip import Interpolation
 from . import refresh_kernel_cache
+from ._math import _sin_cos
 
 refresh_kernel_cache()      # before any kernel loads from numba's cache (see graphrt.fast)
 
@@ -108,67 +107,6 @@ def _step_key(tt: float, times: np.ndarray, inv_dt: np.ndarray, inv_step: float,
     if tt >= times[times.shape[0] - 1]:
         i += 1
     return i
-
-
-# The sin/cos polynomials below are Taylor series of sin(h)/h and cos(h) in h² economised
-# on h in [0, π/4] (the top terms traded for lower-degree Chebyshev corrections, in exact
-# rational arithmetic; coefficients then rounded): fewer terms for the same accuracy.
-# float64: 7 coefficients each, within 5e-17 of the true functions before rounding
-# (measured 4.5e-16 on [0, π/2] after rounding, as the plain series to h¹⁵ / h¹⁶);
-# float32: 4 and 5, within 3e-9 (float32 resolves 6e-8).
-# Only FMA contraction is allowed ("contract"): a·b + c fused in one rounding, the same on
-# every call site (the helpers are inlined whole), no reordering.
-_SC_JIT = dict(cache=True, nogil=True, fastmath={"contract"}, boundscheck=False)
-_S1, _S2, _S3, _S4, _S5, _S6 = (
-    -0.16666666666666616, 0.008333333333320366, -0.00019841269828652975, 2.7557313377234388e-06,
-    -2.5050717094062588e-08, 1.589474312036027e-10)
-_C1, _C2, _C3, _C4, _C5, _C6 = (
-    -0.4999999999999925, 0.04166666666647237, -0.0013888888869983212, 2.480157853998339e-05,
-    -2.755523408914088e-07, 2.063046539838029e-09)
-
-
-@numba.njit(**_SC_JIT)
-def _sin_cos64(x: float):
-    """sin and cos of x in [0, π/2]: polynomials of the half angle h = x/2 (≤ π/4) and
-    the double-angle formulas. Plain multiply-adds, so the joint loop around it
-    vectorises where libm calls would not."""
-    h = 0.5 * x
-    h2 = h * h
-    s = h * (1.0 + h2 * (_S1 + h2 * (_S2 + h2 * (_S3 + h2 * (_S4 + h2 * (_S5 + h2 * _S6))))))
-    c = 1.0 + h2 * (_C1 + h2 * (_C2 + h2 * (_C3 + h2 * (_C4 + h2 * (_C5 + h2 * _C6)))))
-    return 2.0 * s * c, c * c - s * s
-
-
-# float32 coefficients as typed globals keep the arithmetic in float32.
-_F32 = np.float32
-_S1_32, _S2_32, _S3_32 = (
-    _F32(-0.16666650686555776), _F32(0.008332036327861742), _F32(-0.00019503962791082917))
-_C1_32, _C2_32, _C3_32, _C4_32 = (
-    _F32(-0.49999999615144103), _F32(0.041666616715725045), _F32(-0.001388661860047685),
-    _F32(2.437987989509031e-05))
-_ONE32, _HALF32, _TWO32 = _F32(1), _F32(0.5), _F32(2)
-
-
-@numba.njit(**_SC_JIT)
-def _sin_cos32(x):
-    """`_sin_cos64` in float32 arithmetic (twice the lanes per vector instruction)."""
-    h = _HALF32 * x
-    h2 = h * h
-    s = h * (_ONE32 + h2 * (_S1_32 + h2 * (_S2_32 + h2 * _S3_32)))
-    c = _ONE32 + h2 * (_C1_32 + h2 * (_C2_32 + h2 * (_C3_32 + h2 * _C4_32)))
-    return _TWO32 * s * c, c * c - s * s
-
-
-def _sin_cos(x):
-    """sin and cos of x in [0, π/2] in x's precision (compiled code only)."""
-    raise NotImplementedError("compiled code only")
-
-
-@overload(_sin_cos, jit_options={"nogil": True, "fastmath": False, "boundscheck": False})
-def _sin_cos_typed(x):
-    if isinstance(x, numba.types.Float) and x.bitwidth == 32:
-        return lambda x: _sin_cos32(x)
-    return lambda x: _sin_cos64(x)
 
 
 @_jit
