@@ -7,6 +7,8 @@
 # path the feet walked.
 #   graphrt validate tests/data/bvh_walk.yaml --root ../shared/data
 #   graphrt run tests/data/bvh_walk.yaml --root ../shared/data --duration 4.3 --out walk.npz
+# Tests do not rely on that layout: tests/shared_documents.py writes a copy naming the
+# capture where tests/conftest.py finds it (GRAPHRT_SHARED_DATA).
 graphrt: 1
 name: bvh_walk
 description: CMU 12_01 walk with root motion extracted into the mover.
