@@ -88,6 +88,8 @@ class InstanceSet:
         self._mover_cfg = MoverConfig.from_spec(graph.mover.spec) if graph.mover is not None else None
         self._launches = np.full(self.count, np.nan)
         self._launch_pending = False
+        self._fast_mover_for: MoverConfig | None = None     # the config `_fast_mover` decided for
+        self._fast_mover_mod = None
         self._no_events: FrameEvents | None = None     # shared by frames without events (all arrays empty)
         self._callbacks: list[tuple[str, object, Callable]] = []
         self._vel_col = graph.layout.float_names.index("mover.velocity")
@@ -313,6 +315,18 @@ class InstanceSet:
         self._launches[rows] = speed
         self._launch_pending = True
 
+    def _fast_mover(self):
+        """`graphrt.fast.mover` when the compiled backend runs and it covers this set's
+        mover (flat ground, no walls), else None: decided once per mover config."""
+        cfg = self._mover_cfg
+        if self._fast_mover_for is not cfg:
+            self._fast_mover_for, self._fast_mover_mod = cfg, None
+            if self._st.kernels is not None:
+                from ..fast import mover as fast_mover      # imports numba: only for that backend
+                if fast_mover.covers(cfg):
+                    self._fast_mover_mod = fast_mover
+        return self._fast_mover_mod
+
     def _move(self, pose: Pose, dt: float) -> np.ndarray:
         st = self._st
         g = self.graph
@@ -330,6 +344,17 @@ class InstanceSet:
             if np.isfinite(self._launches).any():
                 launch = self._launches
         root = pose.floats[:, g.layout.mover_columns].astype(np.float64) if self._mover_cfg.root_motion else None
+        fast = self._fast_mover()
+        if fast is not None:
+            # One compiled call instead of step's ~35 numpy calls and `matrices`; it
+            # updates the state arrays in place (nothing else holds them: snapshots copy).
+            out = np.empty((self.count, 4, 4), dtype=st.dtype)
+            near = np.empty(self.count, dtype=bool)
+            if fast.step_in_place(self._mover_cfg, state, dt, speed, turn, root, launch, near, out):
+                mach.add_broadcast(st, np.flatnonzero(near), 0.0, g.event_index["NEAR_GROUND"], MOVER)
+            if launch is not None:
+                self._launches[:] = np.nan
+            return out
         new, ev = mover_step(self._mover_cfg, state, dt, speed=speed, turn_rate=turn, root_delta=root,
                              launch=launch)
         if launch is not None:
