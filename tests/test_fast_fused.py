@@ -340,6 +340,14 @@ def _variant(crowd_path: Path, name: str) -> Path:
     elif name == "aim_weight":          # a partial combine: the aim grid runs on some rows only
         d = d.replace("parts: [{input: aim, mask: upper}]", "parts: [{input: aim, mask: upper, weight: aim_w}]")
         d = d.replace("  aim_y: {type: float", "  aim_w: {type: float, default: 1.0, min: 0.0, max: 1.0}\n  aim_y: {type: float")
+    elif name == "aim_half":            # a constant partial combine: α = 0.6 on every row
+        d = d.replace("parts: [{input: aim, mask: upper}]", "parts: [{input: aim, mask: upper, weight: 0.6}]")
+    elif name == "aim_weight_stop":     # a partial combine of a grid whose corners stop
+        d = d.replace("parts: [{input: aim, mask: upper}]", "parts: [{input: aim, mask: upper, weight: aim_w}]")
+        d = d.replace("  aim_y: {type: float", "  aim_w: {type: float, default: 1.0, min: 0.0, max: 1.0}\n  aim_y: {type: float")
+        for i in ("00", "02", "11", "20", "22"):
+            d = d.replace(f"aim_{i}_p: {{type: clip, clip: aim_{i}}}",
+                          f"aim_{i}_p: {{type: clip, clip: aim_{i}, end: stop, rate: 2.5}}")
     elif name == "shared":              # a player read twice: that blend space is not fused
         d = d.replace("- {at: [1, 1], input: aim_22_p}", "- {at: [1, 1], input: aim_00_p}")
     path = crowd_path.parent / f"variant_{name}.yaml"
@@ -347,11 +355,25 @@ def _variant(crowd_path: Path, name: str) -> Path:
     return path
 
 
-def _numba_frames(path, dtype, fused: bool, monkeypatch, n: int = 64, frames: int = 120):
+def _numba_frames(path, dtype, fused: bool, monkeypatch, n: int = 64, frames: int = 120, direct: bool = True,
+                  calls: list | None = None):
+    """Frames of a numba run: `fused` False takes the per-op path (players sampled
+    apart); `direct` False makes `weighted_clips` decline a combine's mask (the blend
+    space's whole pose is computed and combined instead). `calls` collects the masks
+    `weighted_clips` was asked to combine."""
     real = backend.kernels_for("numba")
     fields = {f: getattr(real, f) for f in backend.Kernels.__dataclass_fields__ if f != "name"}
     if not fused:
         fields["weighted_clips"] = None            # the per-op path: players sampled apart
+    else:
+        def weighted_clips(*args, mask=None, **kwargs):
+            if mask is not None:
+                if calls is not None:
+                    calls.append(kwargs["alpha"] is None)
+                if not direct:
+                    return False
+            return real.weighted_clips(*args, mask=mask, **kwargs)
+        fields["weighted_clips"] = weighted_clips
     monkeypatch.setitem(backend._LOADED, "numba", backend.Kernels("numba", **fields))
     g = graphrt.load(path, dtype=np.dtype(dtype), backend="numba")
     crowd = g.instantiate(n, seed=1)
@@ -370,16 +392,43 @@ def _numba_frames(path, dtype, fused: bool, monkeypatch, n: int = 64, frames: in
     return out, sum(len(p.blends) for p in plans if p)
 
 
-@pytest.mark.parametrize("name", ["stop_hold", "aim_stop", "cuts", "aim_weight", "shared"])
+VARIANTS = ["stop_hold", "aim_stop", "cuts", "aim_weight", "aim_half", "aim_weight_stop", "shared"]
+
+
+@pytest.mark.parametrize("name", VARIANTS)
 @pytest.mark.parametrize("dtype", DTYPES)
 def test_fused_runs_equal_per_op_runs(crowd_path, monkeypatch, name, dtype):
     """`_fused_inputs` re-derives what the players would give (clip times, cycle wraps,
-    stop weights), and a partial combine evaluates the grid on some rows only: the whole
-    run equals the per-op run bit for bit."""
+    stop weights), and the aim grid writes its mask straight into the combine's base —
+    copied, or (a combine weight below 1, stopped corners, rows where the grid is pruned
+    because the weight is 0) dissolved in: the whole run equals the per-op run bit for
+    bit."""
     path = _variant(crowd_path, name)
-    fused, n_fused = _numba_frames(path, dtype, True, monkeypatch)
+    calls: list = []
+    fused, n_fused = _numba_frames(path, dtype, True, monkeypatch, calls=calls)
     per_op, n_none = _numba_frames(path, dtype, False, monkeypatch)
     assert n_none == 0 and n_fused == (1 if name == "shared" else 2)
+    if name == "shared":
+        assert not calls                           # not fused: combined from its pose
+    else:
+        assert len(calls) == 120                   # the grid combined itself every frame
+        partial = name in ("aim_weight", "aim_half", "aim_weight_stop")
+        assert (not all(calls)) if partial else all(calls), calls
     for k, ((f0, q0), (f1, q1)) in enumerate(zip(per_op, fused)):
+        np.testing.assert_array_equal(f1, f0, err_msg=f"frame {k}")
+        np.testing.assert_array_equal(q1, q0, err_msg=f"frame {k}")
+
+
+@pytest.mark.parametrize("name", ["aim_weight", "aim_weight_stop", "cuts"])
+@pytest.mark.parametrize("dtype", DTYPES)
+def test_a_declining_combine_kernel_gives_the_same_frames(crowd_path, monkeypatch, name, dtype):
+    """If `weighted_clips` declines a combine's mask, the blend space's whole pose is
+    computed (on its rows only) and combined as before: the frames are equal."""
+    path = _variant(crowd_path, name)
+    calls: list = []
+    direct, _ = _numba_frames(path, dtype, True, monkeypatch, frames=60)
+    declined, _ = _numba_frames(path, dtype, True, monkeypatch, frames=60, direct=False, calls=calls)
+    assert len(calls) == 60
+    for k, ((f0, q0), (f1, q1)) in enumerate(zip(direct, declined)):
         np.testing.assert_array_equal(f1, f0, err_msg=f"frame {k}")
         np.testing.assert_array_equal(q1, q0, err_msg=f"frame {k}")

@@ -18,6 +18,12 @@ them). The arithmetic is the per-op kernels' own, in their order: each sample is
 order, normalised sum), so results are those of the per-op path bit for bit. The caller
 keeps the weight rules (`blend.weight_plan`, rest rows) as `blend.weighted`
 does.
+
+A blend space that is the one part of a `combine` (an aim grid on the upper body) can
+skip its pose altogether: with a `mask`, `weighted_clips` computes only the mask's slots
+— from tables cut to them (`mask_tables`), so the slot loops stay contiguous — and does
+`blend.combine`'s step for the part (copy, or `fast.blend.combine_part`'s lerp/slerp by
+α) straight into the combine's result, again bit for bit.
 """
 from __future__ import annotations
 
@@ -27,12 +33,13 @@ import numba
 import numpy as np
 
 from ..pose import Pose
-from ..runtime.layout import PoseLayout
-from ._math import JIT
-from .blend import _columns, _periods, _planes, add_floats, add_quats, dead_row, finish_floats, normalized_row
+from ..runtime.layout import MaskIndices, PoseLayout
+from ._math import JIT, slerp_weights
+from .blend import (_columns, _lerp_floats, _periods, _planes, add_floats, add_quats, dead_row, finish_floats,
+                    normalized_row)
 from .sampling import _CONSTANT, _LINEAR, _component_major_tables, _locate, _plan, _sin_cos
 
-__all__ = ["ClipTables", "clip_tables", "weighted_clips"]
+__all__ = ["ClipTables", "clip_tables", "mask_tables", "weighted_clips"]
 
 
 class ClipTables(NamedTuple):
@@ -82,11 +89,13 @@ def _segment_arrays(plans) -> tuple[np.ndarray, ...]:
             np.array([p.uniform for p in plans], dtype=np.bool_))
 
 
-def clip_tables(groups: Sequence, dtype, floats: Sequence | None = None) -> ClipTables | None:
+def clip_tables(groups: Sequence, dtype, floats: Sequence | None = None, slots: np.ndarray | None = None,
+                ) -> ClipTables | None:
     """`ClipTables` of K clips: `groups` their quaternion groups (each a clip's only one,
     covering all its slots), `floats` per clip ``(rest (M,), [(float group, layout
     columns), ...])`` — its rest values and its sampled float groups (None: no floats,
-    M = 0). None when a clip is not a case of the kernel (a quaternion group not LINEAR
+    M = 0); with `slots`, only those quaternion slots (`mask_tables`: for `weighted_clips`
+    with a `mask`). None when a clip is not a case of the kernel (a quaternion group not LINEAR
     with two keys or more, a float group neither LINEAR nor constant, tables not in
     `dtype`, widths that differ): the per-op path runs."""
     dtype = np.dtype(dtype)
@@ -112,7 +121,7 @@ def clip_tables(groups: Sequence, dtype, floats: Sequence | None = None) -> Clip
     cols = [np.asarray(c, dtype=np.intp).reshape(-1) for _, c in f_groups]
     offsets = lambda xs: np.cumsum([0] + [x.shape[0] for x in xs]).astype(np.intp)   # noqa: E731
     cm = [_component_major_tables(g, _LINEAR) for g in groups]
-    return ClipTables(
+    tables = ClipTables(
         *_segment_arrays(plans),
         np.concatenate([g.angles for g in groups]), np.concatenate([g.inv_sin for g in groups]),
         np.concatenate([g.cot for g in groups]),
@@ -122,6 +131,20 @@ def clip_tables(groups: Sequence, dtype, floats: Sequence | None = None) -> Clip
         *_segment_arrays(f_plans),
         np.concatenate(cols) if cols else np.zeros(0, dtype=np.intp), offsets(cols),
         np.concatenate(tabs) if tabs else np.zeros(0, dtype=dtype), offsets(tabs))
+    return tables if slots is None else mask_tables(tables, slots)
+
+
+def mask_tables(tables: ClipTables, slots: np.ndarray) -> ClipTables:
+    """`tables` restricted to the quaternion slots `slots` (in that order): what
+    `weighted_clips` with a `mask` reads, so its slot loops run over consecutive table
+    entries as the whole-pose kernel's do (indexing the full tables through the slots
+    made them 2.4× slower). Floats are kept whole."""
+    slots = np.asarray(slots, dtype=np.intp)
+    return tables._replace(angles=np.ascontiguousarray(tables.angles[:, slots]),
+                           inv_sin=np.ascontiguousarray(tables.inv_sin[:, slots]),
+                           cot=np.ascontiguousarray(tables.cot[:, slots]),
+                           q0=np.ascontiguousarray(tables.q0[:, :, slots]),
+                           q1=np.ascontiguousarray(tables.q1[:, :, slots]))
 
 
 @numba.njit(inline="always", **JIT)
@@ -253,8 +276,145 @@ def _weighted_clips_kernel(c, times, delta, has_delta, mover, e, used, heavy, li
         normalized_row(qacc, oq, r)
 
 
+@numba.njit(**JIT)
+def _combined_clips_kernel(c, times, delta, has_delta, mover, e, used, heavy, dead, lin, sca, period, inv_period,
+                           has_angle, out_rows, full, alpha, fc_lin, fc_sca, fc, slots, rest_f, rest_q, of, oq):
+    """`_weighted_clips_kernel` on a `combine` mask only, combined into the combine's
+    result: `c` holds the mask's `slots` only (`mask_tables`); row r of the blend space
+    is computed as `_weighted_clips_kernel` computes it (the additive identity when its
+    heaviest coefficient is 0, the rest pose where `dead`) into scratch — all floats (a
+    few), the mask's slots — then `blend.combine`'s step into row ``out_rows[r]`` of
+    `of` / `oq`: where `full`, the mask's float columns `fc` and slots are copied; else
+    rows with ``alpha > 0`` (alpha indexed by the output row) lerp the columns by kind
+    (`fc_lin`, `fc_sca`) and slerp the slots from the result to the part (`fast.blend.
+    _combine_kernel`'s arithmetic), and the others are left alone."""
+    rows = out_rows.shape[0]
+    m = of.shape[1]
+    g = slots.shape[0]
+    acc = np.empty(m, dtype=of.dtype)
+    fref = np.empty((1, m), dtype=of.dtype)
+    fk = np.empty((1, m), dtype=of.dtype)
+    pf = np.empty((1, m), dtype=of.dtype)      # the part's row: all floats, the mask's slots
+    pq = np.empty((4, 1, g), dtype=oq.dtype)
+    h = np.empty(1, dtype=of.dtype)
+    qacc = np.empty((4, g), dtype=oq.dtype)
+    qref3 = np.empty((4, 1, g), dtype=oq.dtype)
+    qref = qref3[:, 0]
+    w0 = np.empty(g, dtype=oq.dtype)
+    w1 = np.empty(g, dtype=oq.dtype)
+    zero = e.dtype.type(0.0)
+    a = zero
+    for r in range(rows):
+        ro = out_rows[r]
+        if not full:
+            a = alpha[ro]
+            if not a > zero:
+                continue
+        hk = heavy[r]
+        if not e[r, hk] > zero:
+            dead_row(pf, pq, 0, lin, sca)
+            if dead[r]:
+                for j in range(m):
+                    pf[0, j] = rest_f[j]
+                for q in range(4):
+                    for s in range(g):
+                        pq[q, 0, s] = rest_q[q, s]
+        else:
+            # -- the part's row: `_weighted_clips_kernel`'s body, into scratch
+            _clip_floats(c, hk, times[hk, r], delta, has_delta, mover, r, h, fref[0])
+            for j in range(m):
+                acc[j] = zero
+            for u in range(used.shape[0]):
+                k = used[u]
+                ek = e[r, k]
+                if ek == zero:
+                    continue
+                if k == hk:
+                    add_floats(acc, fref, 0, fref, 0, ek, lin, sca, period, inv_period, has_angle)
+                else:
+                    _clip_floats(c, k, times[k, r], delta, has_delta, mover, r, h, fk[0])
+                    add_floats(acc, fk, 0, fref, 0, ek, lin, sca, period, inv_period, has_angle)
+            finish_floats(acc, fref, 0, lin, sca, has_angle, pf, 0)
+            if g:
+                _slerp_keys(c, hk, times[hk, r], w0, w1, qref)
+                for q in range(4):
+                    for s in range(g):
+                        qacc[q, s] = zero
+                for u in range(used.shape[0]):
+                    k = used[u]
+                    ek = e[r, k]
+                    if ek == zero:
+                        continue
+                    if k == hk:
+                        add_quats(qacc, qref3, 0, qref3, 0, ek)
+                        continue
+                    i = _slerp_weights(c, k, times[k, r], w0, w1)
+                    for s in range(g):
+                        wa, wb = w0[s], w1[s]
+                        qw = wa * c.q0[i, 0, s] + wb * c.q1[i, 0, s]
+                        qx = wa * c.q0[i, 1, s] + wb * c.q1[i, 1, s]
+                        qy = wa * c.q0[i, 2, s] + wb * c.q1[i, 2, s]
+                        qz = wa * c.q0[i, 3, s] + wb * c.q1[i, 3, s]
+                        d = qw * qref[0, s]
+                        d += qx * qref[1, s]
+                        d += qy * qref[2, s]
+                        d += qz * qref[3, s]
+                        coef = np.copysign(ek, d)
+                        qacc[0, s] += coef * qw
+                        qacc[1, s] += coef * qx
+                        qacc[2, s] += coef * qy
+                        qacc[3, s] += coef * qz
+                normalized_row(qacc, pq, 0)
+        # -- `blend.combine`'s step for the part
+        if full:
+            for j in range(fc.shape[0]):
+                of[ro, fc[j]] = pf[0, fc[j]]
+            for q in range(4):
+                for s in range(g):
+                    oq[q, ro, slots[s]] = pq[q, 0, s]
+            continue
+        _lerp_floats(of, pf, ro, 0, a, fc_lin, fc_sca, period, inv_period, has_angle, of, ro)
+        # `fast.blend._slerp_row` from the result's row ro to the part's row
+        for s in range(g):
+            t = slots[s]
+            d = oq[0, ro, t] * pq[0, 0, s]
+            d += oq[1, ro, t] * pq[1, 0, s]
+            d += oq[2, ro, t] * pq[2, 0, s]
+            d += oq[3, ro, t] * pq[3, 0, s]
+            w0[s] = d
+        for s in range(g):
+            u0, u1 = slerp_weights(w0[s], a)
+            w0[s] = u0
+            w1[s] = u1
+        for q in range(4):
+            for s in range(g):
+                t = slots[s]
+                oq[q, ro, t] = w0[s] * oq[q, ro, t] + w1[s] * pq[q, 0, s]
+
+
+_NO_ALPHA = {np.dtype(t): np.zeros(0, dtype=t) for t in (np.float64, np.float32)}   # `full`: alpha not read
+
+
+def _mask_plan(layout: PoseLayout, mask: MaskIndices, dtype: np.dtype) -> tuple:
+    """A combine mask for `_combined_clips_kernel` (cached on the mask per dtype): its
+    float columns and quaternion slots, its columns' lerp kinds (`fast.blend._columns`),
+    the rest floats and the rest quaternions of its slots ((4, n) planes)."""
+    cache = mask.__dict__.setdefault("_fused_plan", {})
+    held = cache.get(dtype)
+    if held is None:
+        fc = np.ascontiguousarray(mask.floats, dtype=np.intp)
+        slots = np.ascontiguousarray(mask.quats, dtype=np.intp)
+        c = layout.constants(dtype)
+        rest_q = np.ascontiguousarray(np.asarray(c["rest_quats"], dtype=dtype)[slots].T)
+        held = cache[dtype] = (fc, slots, *_columns(layout, fc)[:2],
+                               np.ascontiguousarray(c["rest_floats"], dtype=dtype), rest_q)
+    return held
+
+
 def weighted_clips(layout: PoseLayout, tables: ClipTables, times: np.ndarray, delta: np.ndarray,
-                   has_delta: np.ndarray, e: np.ndarray, used: Sequence[int], heavy: np.ndarray, out: Pose) -> bool:
+                   has_delta: np.ndarray, e: np.ndarray, used: Sequence[int], heavy: np.ndarray, out: Pose, *,
+                   mask: MaskIndices | None = None, rows: np.ndarray | None = None, alpha: np.ndarray | None = None,
+                   dead: np.ndarray | None = None) -> bool:
     """The weighted mean of K clips sampled from `tables` at `times` (K, B) source times
     (already wrapped) into `out`; `delta` (K, B, 6) float64 the root-motion change that
     goes to the layout's mover columns of the clips flagged in `has_delta` (K,) — any
@@ -262,15 +422,28 @@ def weighted_clips(layout: PoseLayout, tables: ClipTables, times: np.ndarray, de
     (B, K) effective coefficients in the pose dtype, `heavy` (B,) the heaviest input per
     row, `used` the inputs with any non-zero coefficient; clip k is read only on rows
     where ``e[:, k] > 0``. False (nothing written) for a case it does not handle: the
-    caller samples the players instead."""
+    caller samples the players instead.
+
+    With `mask`, the blend space is the one part of a `combine`, `out` the combine's
+    result (holding the base) and `tables` restricted to the mask's slots
+    (`mask_tables`): `blend.combine`'s step for the part is done here, on the mask's
+    float columns and quaternion slots only (the others are never computed). Row r of
+    the blend space is row ``rows[r]`` (intp (B,)) of `out`; `dead` (B,) marks its
+    rest-pose rows. The masked columns are copied where `alpha` is None (α = 1 on every
+    row), else lerped / slerped by ``alpha[rows[r]]`` (`out`'s length, the pose dtype)
+    where it is > 0 (`fast.blend.combine_part`'s arithmetic) and left alone elsewhere.
+    The crowd's aim grid so skips 14 of its 64 slots and the copy of the other 50 into
+    the base (docs/performance.md)."""
     dtype = out.floats.dtype
     batch, kk = e.shape
     if not used or tables.q0.dtype != dtype or out.quats.dtype != dtype or e.dtype != dtype:
         return False
     mover = layout.mover_columns
+    width = out.quats.shape[1] if mask is None else np.asarray(mask.quats).shape[0]
     if (times.shape != (kk, batch) or times.dtype != np.float64 or tables.t_off.shape[0] != kk + 1
             or tables.rest.shape != (kk, layout.num_floats) or tables.rest.dtype != dtype
-            or out.quats.shape[1:] != (tables.q0.shape[2], 4) or out.floats.shape != (batch, layout.num_floats)
+            or out.quats.shape[2:] != (4,) or tables.q0.shape[2] != width
+            or out.floats.shape[1:] != (layout.num_floats,)
             or delta.ndim != 3 or delta.dtype != np.float64 or has_delta.shape != (kk,)
             or (has_delta.any() and (delta.shape != (kk, batch, mover.shape[0]) or (mover < 0).any()))):
         return False
@@ -279,7 +452,25 @@ def weighted_clips(layout: PoseLayout, tables: ClipTables, times: np.ndarray, de
         return False
     lin, sca, has_angle = _columns(layout)
     period, inv_period = _periods(layout, dtype)
-    _weighted_clips_kernel(tables, times, delta, has_delta.astype(np.bool_), mover, e,
-                           np.asarray(used, dtype=np.intp), heavy, lin, sca, period, inv_period, has_angle,
-                           out.floats, _planes(out.quats))
+    used = np.asarray(used, dtype=np.intp)
+    has_delta = has_delta.astype(np.bool_)
+    if mask is None:
+        if out.floats.shape[0] != batch or out.quats.shape[1] != width:
+            return False
+        _weighted_clips_kernel(tables, times, delta, has_delta, mover, e, used, heavy, lin, sca, period,
+                               inv_period, has_angle, out.floats, _planes(out.quats))
+        return True
+    size = out.floats.shape[0]
+    if (rows is None or dead is None or rows.shape != (batch,) or rows.dtype != np.intp
+            or out.quats.shape[:2] != (size, layout.num_quats) or dead.shape != (batch,)
+            or (alpha is not None and (alpha.shape != (size,) or alpha.dtype != dtype))
+            or (batch and (rows.min() < 0 or rows.max() >= size))):
+        return False
+    fc, slots, fc_lin, fc_sca, rest_f, rest_q = _mask_plan(layout, mask, dtype)
+    if slots.size and (slots.min() < 0 or slots.max() >= layout.num_quats):
+        return False
+    _combined_clips_kernel(tables, times, delta, has_delta, mover, e, used, heavy, dead.astype(np.bool_),
+                           lin, sca, period, inv_period, has_angle, rows, alpha is None,
+                           _NO_ALPHA[dtype] if alpha is None else alpha, fc_lin, fc_sca, fc, slots,
+                           rest_f, rest_q, out.floats, _planes(out.quats))
     return True

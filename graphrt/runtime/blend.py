@@ -654,15 +654,26 @@ def _weighted_quats(poses: Sequence[Pose], e: np.ndarray, used: list[int], heavy
 
 class CombinePart:
     """One part of a `combine`: a pose, its weight (presence), the columns it writes and
-    a blend weight in [0, 1] (an expression's values)."""
+    a blend weight in [0, 1] (an expression's values).
 
-    __slots__ = ("pose", "input_weight", "mask", "weight")
+    A part may instead come with `direct` and ``pose=None``: a callable
+    ``direct(result, alpha) -> Pose | None`` that combines its own masked columns into
+    `result` (which holds the base and the earlier parts) — copied where `alpha` is None
+    (α = 1 on every row), else dissolved by `alpha` ((B,) in the pose dtype) on the rows
+    where it is > 0, with this function's arithmetic — and returns None; or returns the
+    part's pose when it cannot, and that pose is combined as usual. The weight rules stay
+    here (`direct` is called only when some α > 0 and the mask is not empty): a blend
+    space of clips computes just the mask's slots into the base this way
+    (`graphrt.fast.fused.CombineInto`)."""
 
-    def __init__(self, pose: Pose, input_weight, mask: MaskIndices, weight=1.0):
+    __slots__ = ("pose", "input_weight", "mask", "weight", "direct")
+
+    def __init__(self, pose: Pose | None, input_weight, mask: MaskIndices, weight=1.0, direct=None):
         self.pose = pose
         self.input_weight = input_weight
         self.mask = mask
         self.weight = weight
+        self.direct = direct
 
 
 def combine(layout: PoseLayout, base: Pose | None, wbase, parts: Sequence[CombinePart], *,
@@ -671,6 +682,8 @@ def combine(layout: PoseLayout, base: Pose | None, wbase, parts: Sequence[Combin
     and, in order, dissolve each part's masked columns in by ``α = clip(weight)·w_part``
     (α = 1 replaces them). Unmasked columns keep the base (or an earlier part)."""
     first = base if base is not None else parts[0].pose
+    if first is None:
+        raise ValueError("combine: a part with `direct` needs a base pose")
     batch, dtype = first.batch, first.floats.dtype
     wb = np.zeros(batch) if base is None else _weight(wbase, batch)
     result = _out(out, first)
@@ -699,27 +712,32 @@ def combine(layout: PoseLayout, base: Pose | None, wbase, parts: Sequence[Combin
                 continue
             full = bool((alpha >= 1.0).all())
         fc, qc = part.mask.floats, part.mask.quats
-        if not full and kernels is not None and part.pose is not result and \
-                kernels.combine_part(layout, result, part.pose, fc, qc, alpha.astype(dtype)):
+        pose = part.pose
+        if pose is None:
+            pose = part.direct(result, None if full else alpha.astype(dtype))
+            if pose is None:
+                continue
+        if not full and kernels is not None and pose is not result and \
+                kernels.combine_part(layout, result, pose, fc, qc, alpha.astype(dtype)):
             continue
         if fc.size:
             if full:
                 for run in _runs(part.mask, "floats"):
-                    result.floats[:, run] = part.pose.floats[:, run]
+                    result.floats[:, run] = pose.floats[:, run]
             else:
                 cur = result.floats[:, fc]
                 new = np.empty_like(cur)
-                _float_lerp(layout, cur, part.pose.floats[:, fc], alpha.astype(dtype), new, cols=fc)
+                _float_lerp(layout, cur, pose.floats[:, fc], alpha.astype(dtype), new, cols=fc)
                 keep = alpha <= 0.0
                 new[keep] = cur[keep]
                 result.floats[:, fc] = new
         if qc.size:
             if full:
                 for run in _runs(part.mask, "quats"):
-                    result.quats[:, run] = part.pose.quats[:, run]
+                    result.quats[:, run] = pose.quats[:, run]
             else:
                 cur = result.quats[:, qc]
-                new = K.qslerp(cur, np.where((alpha > 0)[:, None, None], part.pose.quats[:, qc], cur),
+                new = K.qslerp(cur, np.where((alpha > 0)[:, None, None], pose.quats[:, qc], cur),
                                alpha.astype(dtype)[:, None])
                 result.quats[:, qc] = new
     return result, out_w

@@ -30,7 +30,9 @@ state from frame to frame (`_buffer`: one per op, player and machine) instead of
 arrays, whose page faults cost more than the copies. The root's result is the one new
 pose per update (a Frame owns its arrays): it is allocated first and handed down as
 `dest`, so the output op — through a `combine`'s base and a machine whose rows are all
-in one state, down to a state body's output op — writes straight into it.
+in one state, down to a state body's output op — writes straight into it. A fused blend
+space of clips that is the one part of such a `combine` (the crowd's aim grid) computes
+only the part's masked slots, straight into the base (`_combine_fused`).
 """
 from __future__ import annotations
 
@@ -148,6 +150,7 @@ def _evaluate_scope(st: RuntimeState, scope_id: int, rows: np.ndarray, dest: Pos
     owned = [False] * len(ops)
     reads, chain = _scope_plan(st, scope_id)
     fusion = _fusion_plan(st, scope_id)
+    deferred: dict = {}                  # fused blend spaces a combine evaluates (`_FusedRows`)
     for i, op in enumerate(ops):
         sel = need[i]
         if sel is None or sel is False:
@@ -160,6 +163,13 @@ def _evaluate_scope(st: RuntimeState, scope_id: int, rows: np.ndarray, dest: Pos
         if fusion is not None and i in fusion.players:
             continue          # a clip of a fused blend space: sampled inside its kernel
         if fusion is not None and i in fusion.blends:
+            comb = fusion.combines.get(i)
+            if comb is not None and _whole(need[comb[0]]):
+                # The one part of a combine: its weight rules now, its kernel inside the
+                # combine, which it writes straight into (`_combine_fused`).
+                deferred[i] = rows_plan = _fused_weights(st, fusion, scope_id, i, rows, sub, facts[i])
+                weights[i] = rows_plan.out_w if sub is None else _spread(rows_plan.out_w, sub, n)
+                continue
             into = dest if dest is not None and sub is None and chain[i] else None
             if sub is None and into is None:
                 into = _op_buffer(st, (scope_id, i), n)
@@ -187,8 +197,12 @@ def _evaluate_scope(st: RuntimeState, scope_id: int, rows: np.ndarray, dest: Pos
             if sub is None and op.kind == "combine" and op.has_base and owned[op.inputs[0]] \
                     and reads[op.inputs[0]] == 1:
                 into = poses[op.inputs[0]]
-            pose, w = _evaluate_op(st, op, rows, sub, env, poses, weights, facts[i],
-                                   None if reads_in[i] is None else reads_in[i][1], into)
+            if deferred and op.kind == "combine" and op.inputs[-1] in deferred:
+                pose, w = _combine_fused(st, scope_id, op, n, poses, weights, facts[i], reads_in[i][1],
+                                         deferred[op.inputs[-1]], into)
+            else:
+                pose, w = _evaluate_op(st, op, rows, sub, env, poses, weights, facts[i],
+                                       None if reads_in[i] is None else reads_in[i][1], into)
             owned[i] = True                # its buffer, `dest`, its base's, or new arrays
         if sub is not None:
             pose, w = _scatter(st, (scope_id, i), pose, w, sub, n)
@@ -229,10 +243,15 @@ def _scope_plan(st: RuntimeState, scope_id: int) -> tuple[list[int], list[bool]]
 class _Fusion(NamedTuple):
     """The blend spaces of a scope that run as one compiled pass over their clips
     (`graphrt.fast.fused`): `blends` maps such an op to its `_FusedBlend`; `players`
-    holds its inputs (player ops read by nothing else), which are not evaluated apart."""
+    holds its inputs (player ops read by nothing else), which are not evaluated apart;
+    `combines` maps such a blend space that is the one part of a `combine` with a base
+    (and read by nothing else) to that combine's op index and its clips' tables on the
+    part's mask (`fast.fused.mask_tables`): its kernel computes only the mask's slots,
+    straight into the combine's result (`_combine_fused`)."""
 
     blends: dict
     players: frozenset
+    combines: dict
 
 
 class _FusedBlend(NamedTuple):
@@ -272,13 +291,21 @@ def _fusion_plan(st: RuntimeState, scope_id: int) -> _Fusion | None:
                     blends[i] = fused
                     players.update(op.inputs)
         if blends:
-            plan = _Fusion(blends, frozenset(players))
+            combines = {}
+            for c, op in enumerate(ops):
+                if (op.kind == "combine" and op.has_base and len(op.inputs) == 2 and op.inputs[1] in blends
+                        and op.inputs[0] != op.inputs[1]):
+                    masked = _fused_blend(st, [ops[j].player for j in ops[op.inputs[1]].inputs], op.masks[0].quats)
+                    if masked is not None:
+                        combines[op.inputs[1]] = (c, masked.tables)
+            plan = _Fusion(blends, frozenset(players), combines)
     cache[scope_id] = plan
     return plan
 
 
-def _fused_blend(st: RuntimeState, pids: list[int]) -> _FusedBlend | None:
-    """A `_FusedBlend` of the players `pids`, or None when a clip is not the kernel's case."""
+def _fused_blend(st: RuntimeState, pids: list[int], slots: np.ndarray | None = None) -> _FusedBlend | None:
+    """A `_FusedBlend` of the players `pids`, or None when a clip is not the kernel's
+    case; with `slots`, its tables hold only those quaternion slots."""
     g = st.graph
     groups, floats = [], []
     for pid in pids:
@@ -292,7 +319,8 @@ def _fused_blend(st: RuntimeState, pids: list[int]) -> _FusedBlend | None:
         floats.append((np.asarray(cp.rest_floats),
                        [(fg, np.asarray(cp.sampled_cols, dtype=np.intp)[np.arange(cp.sampled.num_tracks)[fg.columns]])
                         for fg in fgroups]))
-    tables = st.kernels.clip_tables(groups, st.dtype, floats)
+    tables = st.kernels.clip_tables(groups, st.dtype, floats) if slots is None else \
+        st.kernels.clip_tables(groups, st.dtype, floats, slots=slots)
     if tables is None:
         return None
     clips = [g.clips[g.players[pid].clip] for pid in pids]
@@ -338,40 +366,133 @@ def _fused_inputs(st: RuntimeState, fb: _FusedBlend, r: np.ndarray) -> tuple[np.
 _NO_DELTA = np.zeros((1, 1, 6))
 
 
-def _evaluate_fused(st: RuntimeState, fusion: _Fusion, scope_id: int, i: int, rows: np.ndarray, sub, facts,
-                    into: Pose | None) -> tuple[Pose, np.ndarray]:
-    """Fused blend space op `i` on rows `rows[sub]`: `blend.weighted`'s weight rules
-    (an input's weight is its player's, 0 where its coefficient is 0, as the pruned
-    per-op path has it), then one `weighted_clips` kernel that samples the clips itself.
-    Falls back to sampling the clips and `blend.weighted` if the kernel declines."""
-    g = st.graph
-    layout = g.layout
-    op = g.scopes[scope_id].ops[i]
+class _FusedRows(NamedTuple):
+    """A fused blend space's weight rules on its rows ``rows[sub]``: the clips' source
+    times, root-motion deltas, the players' weights times the coefficients (`ws`), the
+    coefficients, and `blend.weight_plan`'s effective coefficients, output weight, dead
+    rows, used inputs and heaviest inputs."""
+
+    fb: _FusedBlend
+    sub: np.ndarray | None
+    times: np.ndarray
+    delta: np.ndarray
+    ws: np.ndarray
+    coeffs: np.ndarray
+    ef: np.ndarray
+    out_w: np.ndarray
+    dead: np.ndarray
+    used: list
+    heavy: np.ndarray | None
+
+
+def _fused_weights(st: RuntimeState, fusion: _Fusion, scope_id: int, i: int, rows: np.ndarray, sub,
+                   facts) -> _FusedRows:
+    """Fused blend space op `i` on rows `rows[sub]`: `blend.weighted`'s weight rules (an
+    input's weight is its player's, 0 where its coefficient is 0, as the pruned per-op
+    path has it)."""
+    op = st.graph.scopes[scope_id].ops[i]
     fb = fusion.blends[i]
     r = rows if sub is None else rows[sub]
     m = r.shape[0]
-    kk = len(op.inputs)
     f = [_sl(x, sub) for x in facts]
     times, w, delta = _fused_inputs(st, fb, r)
     ws = w.T * f[1]
-    ef, out_w, dead, used, heavy = blend.weight_plan(np.asarray(f[0], dtype=np.float64).reshape(m, kk), ws,
-                                                     st.dtype, st.kernels)
-    result = layout.new_pose(m, st.dtype) if into is None else into
-    if not used:
+    coeffs = np.asarray(f[0], dtype=np.float64).reshape(m, len(op.inputs))
+    ef, out_w, dead, used, heavy = blend.weight_plan(coeffs, ws, st.dtype, st.kernels)
+    return _FusedRows(fb, sub, times, delta, ws, coeffs, ef, out_w, dead, used, heavy)
+
+
+def _evaluate_fused(st: RuntimeState, fusion: _Fusion, scope_id: int, i: int, rows: np.ndarray, sub, facts,
+                    into: Pose | None) -> tuple[Pose, np.ndarray]:
+    """Fused blend space op `i` on rows `rows[sub]`: its weight rules (`_fused_weights`),
+    then one `weighted_clips` kernel that samples the clips itself, into `into` (None:
+    a new pose)."""
+    plan = _fused_weights(st, fusion, scope_id, i, rows, sub, facts)
+    m = plan.out_w.shape[0]
+    result = st.graph.layout.new_pose(m, st.dtype) if into is None else into
+    return _fused_pose(st, plan, result), plan.out_w
+
+
+def _fused_pose(st: RuntimeState, plan: _FusedRows, result: Pose) -> Pose:
+    """The fused blend space's pose on its rows into `result`. Falls back to sampling
+    the clips and `blend.weighted` if the kernel declines."""
+    g = st.graph
+    layout = g.layout
+    fb = plan.fb
+    m = plan.out_w.shape[0]
+    if not plan.used:
         blend._rest_rows(layout, result, np.ones(m, dtype=bool))
-        return result, out_w
-    if st.kernels.weighted_clips(layout, fb.tables, times, delta, fb.has_delta, ef, used, heavy, result):
-        blend._rest_rows(layout, result, dead)
-        return result, out_w
+        return result
+    if st.kernels.weighted_clips(layout, fb.tables, plan.times, plan.delta, fb.has_delta, plan.ef, plan.used,
+                                 plan.heavy, result):
+        blend._rest_rows(layout, result, plan.dead)
+        return result
     # Declined: sample the clips after all (as `sample_player`) and take the per-op path.
     ins = []
     for k, pid in enumerate(fb.players):
         clip = g.clips[g.players[int(pid)].clip].clip
-        pose = clip.evaluate(times[k], dtype=st.dtype, out=layout.new_pose(m, st.dtype), kernels=st.kernels)
+        pose = clip.evaluate(plan.times[k], dtype=st.dtype, out=layout.new_pose(m, st.dtype), kernels=st.kernels)
         if fb.has_delta[k]:
-            pose.floats[:, layout.mover_columns] = delta[k]
+            pose.floats[:, layout.mover_columns] = plan.delta[k]
         ins.append(pose)
-    return blend.weighted(layout, ins, ws, f[0], out=result, kernels=st.kernels)
+    return blend.weighted(layout, ins, plan.ws, plan.coeffs, out=result, kernels=st.kernels)[0]
+
+
+def _combine_fused(st: RuntimeState, scope_id: int, op, n: int, poses, weights, parts, nonzero,
+                   plan: _FusedRows, into: Pose | None) -> tuple[Pose, np.ndarray]:
+    """A `combine` (on all of its scope's rows) of a base and one part, a fused blend
+    space whose weight rules ran (`plan`) but not its kernel: `blend.combine` with the
+    part as a `direct` writer, so the kernel computes only the mask's slots, straight
+    into the combine's result (`fast.fused.CombineInto`: 50 of the crowd's 64 slots,
+    and no copy of them into the base). Results are bit for bit those of evaluating the
+    blend space and combining its pose; a kernel that declines gives that pose."""
+    layout = st.graph.layout
+    base, wbase = poses[op.inputs[0]], weights[op.inputs[0]]
+    if base is None:
+        base, wbase = layout.rest_pose(n, st.dtype), np.zeros(n)
+    w = weights[op.inputs[1]]
+    c = nonzero[1]
+    if c is not None:
+        w = w * c
+    mask = op.masks[0]
+    i = op.inputs[1]
+    tables = _fusion_plan(st, scope_id).combines[i][1]
+
+    def direct(result: Pose, alpha):
+        sub = plan.sub
+        out_rows = _arange(st, n) if sub is None else sub
+        if plan.used and st.kernels.weighted_clips(
+                layout, tables, plan.times, plan.delta, plan.fb.has_delta, plan.ef, plan.used, plan.heavy,
+                result, mask=mask, rows=out_rows, alpha=alpha, dead=plan.dead):
+            return None
+        m = plan.out_w.shape[0]
+        pose = _fused_pose(st, plan, _op_buffer(st, (scope_id, i), m) if sub is None else layout.new_pose(m, st.dtype))
+        return pose if sub is None else _scatter(st, (scope_id, i), pose, plan.out_w, sub, n)[0]
+
+    part = blend.CombinePart(None, w, mask, parts[0], direct=direct)
+    return blend.combine(layout, base, wbase, [part], kernels=st.kernels, out=into)
+
+
+def _whole(sel) -> bool:
+    """Whether a demand (`_evaluate_scope`'s need) covers every row."""
+    return sel is True or (isinstance(sel, np.ndarray) and bool(sel.all()))
+
+
+def _spread(w: np.ndarray, sub: np.ndarray, n: int) -> np.ndarray:
+    """(n,) weights: `w` on rows `sub`, 0 elsewhere."""
+    full = np.zeros(n)
+    full[sub] = w
+    return full
+
+
+def _arange(st: RuntimeState, n: int) -> np.ndarray:
+    """0 … n−1 (intp, read-only), kept with the frame buffers."""
+    buffers = st.__dict__.setdefault("_scatter_buffers", {})
+    held = buffers.get("arange")
+    if held is None or held.shape[0] < n:
+        held = buffers["arange"] = np.arange(max(n, min(st.count, ROOT_CHUNK)), dtype=np.intp)
+        held.flags.writeable = False
+    return held[:n]
 
 
 def _value(expr, env: Env):
