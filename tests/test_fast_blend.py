@@ -143,47 +143,42 @@ def layout(request) -> PoseLayout:
 
 # -- scalar helpers -----------------------------------------------------------------------
 
-def test_acos01_matches_libm():
-    c = np.concatenate([np.linspace(0.0, 1.0, 4001), 1.0 - np.logspace(-17, -1, 60), [0.5, np.nextafter(0.5, 1)]])
-    err = max(abs(M.acos01(float(v)) - math.acos(v)) for v in c)
-    assert err <= 4.5e-16
-    assert M.acos01(1.0) == 0.0
-
-
 def test_sincos_polynomial_matches_numpy():
+    """Within 2 ulp of libm (the half-angle polynomials and the double-angle step each
+    round once)."""
     x = np.linspace(-np.pi / 2, np.pi / 2, 2001)
     got = np.array([M.sincos_half_pi(float(v)) for v in x])
     np.testing.assert_allclose(got[:, 0], np.sin(x), rtol=0, atol=5e-16)
     np.testing.assert_allclose(got[:, 1], np.cos(x), rtol=0, atol=5e-16)
     wide = np.linspace(-20.0, 20.0, 801)
     got = np.array([M.sincos(float(v)) for v in wide])
-    np.testing.assert_allclose(got, np.stack([np.sin(wide), np.cos(wide)], axis=1), rtol=0, atol=3e-16)
+    np.testing.assert_allclose(got, np.stack([np.sin(wide), np.cos(wide)], axis=1), rtol=0, atol=4.5e-16)
 
 
 @pytest.mark.parametrize("dtype", DTYPES)
-def test_half_angle_matches_libm(dtype):
-    """`half_angle`: atan2(|v|, |w|) and 1/|v| of quaternions of any angle and norm (also
-    both branches of the π/6 reduction, |v| = |w|, tiny and zero vectors, q = 0)."""
+def test_atan2_inv_matches_libm(dtype):
+    """`atan2_inv`: atan2(y, x) and 1/y for y, x ≥ 0 of any ratio and scale: both
+    branches of the π/6 reduction, y = x, tiny and zero y, (0, 0); as a quaternion's
+    half angle (`_half_angle`) and a slerp's angle."""
     rng = np.random.default_rng(0)
-    q = rng.normal(size=(4000, 4)) * rng.uniform(0.2, 5.0, (4000, 1))
-    q[:100, 1:] *= np.logspace(-20, 0, 100)[:, None]              # small angles, down to |v| < 1e-12
-    q[100:200, 0] *= np.logspace(-20, 0, 100)                      # angles near π
-    q[200] = [1.0, 0.0, 0.0, 0.0]
-    q[201] = [-2.0, 0.0, 0.0, 0.0]
-    q[202] = [0.0, 0.0, 0.0, 0.0]
-    q[203] = [0.5, 0.5, 0.0, 0.0]                                  # |v| = |w|: φ = π/4
-    q[204] = [1.0, math.tan(math.pi / 12), 0.0, 0.0]               # at the reduction's switch
-    q = q.astype(dtype)
-    got = np.array([M.half_angle(*row) for row in q], dtype=np.float64)
-    q64 = q.astype(np.float64)
-    vn = np.sqrt((q64[:, 1:] ** 2).sum(axis=1))
-    small = vn < 1e-12
-    want = np.arctan2(vn, np.abs(q64[:, 0]))
+    y = np.concatenate([rng.uniform(0, 1, 3000), np.logspace(-20, 0, 100), np.ones(100),
+                        [0.0, 1.0, 0.0, 0.5, math.tan(math.pi / 12), 3.0]])
+    x = np.concatenate([rng.uniform(0, 1, 3000), np.ones(100), np.logspace(-20, 0, 100),
+                        [0.0, 0.0, 2.0, 0.5, 1.0, 3.0]])
+    scale = rng.uniform(0.2, 5.0, y.size)
+    y, x = (y * scale).astype(dtype), (x * scale).astype(dtype)
+    small = y < 1e-12
+    got = np.array([M.atan2_inv(u, v, s) for u, v, s in zip(y, x, small)], dtype=np.float64)
+    y64, x64 = y.astype(np.float64), x.astype(np.float64)
     tol = 5e-16 if dtype == np.float64 else 3e-7
-    np.testing.assert_allclose(got[:, 0], want, rtol=0, atol=tol)
-    np.testing.assert_array_equal(got[:, 2] != 0, small)
-    np.testing.assert_allclose(got[~small, 1] * vn[~small], 1.0, rtol=0, atol=8 * np.finfo(dtype).eps)
-    assert got[200, 0] == 0.0 and got[201, 0] == 0.0 and got[202, 0] == 0.0
+    np.testing.assert_allclose(got[:, 0], np.arctan2(y64, x64), rtol=0, atol=tol)
+    np.testing.assert_allclose(got[~small, 1] * y64[~small], 1.0, rtol=0, atol=8 * np.finfo(dtype).eps)
+    assert got[-6, 0] == 0.0 and got[-4, 0] == 0.0            # (0, 0) and y = 0
+    q = random_unit_quats(np.random.default_rng(1), (500,)).astype(dtype)
+    half = np.array([M._half_angle(*row)[0] for row in q], dtype=np.float64)
+    q64 = q.astype(np.float64)
+    np.testing.assert_allclose(half, np.arctan2(np.linalg.norm(q64[:, 1:], axis=1), np.abs(q64[:, 0])),
+                               rtol=0, atol=tol)
 
 
 def test_atan_coefficients_are_the_economised_series():
@@ -604,16 +599,16 @@ def test_normalize_coefficients_kernel_through_the_backend():
 
 
 def test_float32_polynomials_are_within_float32_rounding():
-    """The shorter float32 series of `sincos_half_pi` and `asin_half` (and so `acos01`)
-    stay within a few float32 ulps of libm."""
+    """The shorter float32 series of `sincos_half_pi` and `atan_twelfth` (and so
+    `atan2_inv`) stay within a few float32 ulps of libm."""
     x = np.linspace(0.0, math.pi / 2, 2001).astype(np.float32)
     got = np.array([M.sincos_half_pi(v) for v in x])
     np.testing.assert_allclose(got[:, 0], np.sin(x.astype(np.float64)), rtol=0, atol=2.5e-7)
     np.testing.assert_allclose(got[:, 1], np.cos(x.astype(np.float64)), rtol=0, atol=2.5e-7)
-    y = np.linspace(0.0, 0.5, 2001).astype(np.float32)
-    np.testing.assert_allclose([M.asin_half(v) for v in y], np.arcsin(y.astype(np.float64)), rtol=0, atol=1e-7)
     c = np.linspace(0.0, 1.0, 2001).astype(np.float32)
-    np.testing.assert_allclose([M.acos01(v) for v in c], np.arccos(c.astype(np.float64)), rtol=0, atol=4e-7)
+    s = np.sqrt((1 - c) * (1 + c))
+    got = [M.atan2_inv(u, v, u == 0)[0] for u, v in zip(s, c)]
+    np.testing.assert_allclose(got, np.arccos(c.astype(np.float64)), rtol=0, atol=4e-7)
     assert M.single(np.float32(1.0)) and not M.single(1.0)
 
 

@@ -6,15 +6,18 @@ reference instead of silently promoting to float64). Quaternions are passed as f
 scalars ``(w, x, y, z)`` and returned as a tuple, so kernels keep them in registers.
 
 The formulas follow `graphrt.runtime.kernels` step for step (same special cases, same
-order of operations where it matters), but the transcendentals are polynomials instead
-of libm: sines and cosines from Taylor polynomials on [−π/2, π/2] (`sincos` reduces any
-angle to [−π/4, π/4] first) instead of the reference's ``tan`` half-angle formula, and
-arccos / atan2 from one arcsin polynomial. Helpers are inlined (``inline="always"``)
-and branch-free (conditional expressions become selects), so the loops calling them
-have no libm call and LLVM vectorises them — numpy's own arccos/tan are SIMD, and the
-first version with scalar libm calls was 2.5× slower than numpy. They agree with numpy
-to ~3e-16 (float64). In float32 (`single`) the polynomials are shorter, their
-truncation below float32's rounding (≤ 1.3e-7 against libm, as the full ones).
+order of operations where it decides a branch), but the transcendentals are polynomials
+instead of libm: sines and cosines from economised series of the half angle on
+[−π/2, π/2] (`_sin_cos`; `sincos` reduces any angle to [−π/4, π/4] first) instead of
+the reference's ``tan`` half-angle formula, and arccos / atan2 from one economised
+arctangent series with a π/6 reduction (`atan2_inv`: one square root and one division
+per slerp or power, the costliest instructions in these loops). Helpers are inlined
+(``inline="always"``, or small jitted functions LLVM inlines) and branch-free
+(conditional expressions become selects), so the loops calling them have no libm call
+and LLVM vectorises them — numpy's own arccos/tan are SIMD, and the first version with
+scalar libm calls was 2.5× slower than numpy. They agree with numpy to ~5e-16
+(float64). In float32 (`single`) the polynomials are shorter, their truncation below
+float32's rounding (≤ 1.3e-7 against libm, as the full ones).
 
 numba's on-disk cache keys a kernel on its own source file only, so a change here would
 leave kernels with stale inlined helpers: importing this module first calls
@@ -35,7 +38,7 @@ from . import refresh_kernel_cache
 refresh_kernel_cache()
 
 __all__ = ["JIT", "like", "single", "wrap", "sincos", "sincos_half_pi", "slerp_weights", "qmul", "qpow", "qpow_within_one", "sign",
-           "geo_lerp", "acos01", "asin_half", "atan_twelfth", "half_angle"]
+           "geo_lerp", "atan_twelfth", "atan2_inv"]
 
 #: The options of every kernel and helper of graphrt.fast. With numba's default (Python)
 #: error model a float ``a / b`` checks for a zero divisor (ZeroDivisionError), which stops
@@ -84,66 +87,6 @@ def wrap(d, period, inv_period):
     """``d − period·rint(d·inv_period)``: an angle difference moved by whole turns into
     [−π, π] (rint rounds half to even, as numpy's); period 0 leaves `d` as it is."""
     return d - period * np.rint(d * inv_period)
-
-
-# Taylor coefficients of sin (x³ … x¹⁹) and cos (x² … x²⁰), highest first. Constants are
-# module globals (frozen by numba), never divisions inside a kernel: see `JIT`.
-_S19 = -1.0 / 121645100408832000.0
-_S17 = 1.0 / 355687428096000.0
-_S15 = -1.0 / 1307674368000.0
-_S13 = 1.0 / 6227020800.0
-_S11 = -1.0 / 39916800.0
-_S9 = 1.0 / 362880.0
-_S7 = -1.0 / 5040.0
-_S5 = 1.0 / 120.0
-_S3 = -1.0 / 6.0
-_C20 = -1.0 / 2432902008176640000.0
-_C18 = 1.0 / 6402373705728000.0
-_C16 = -1.0 / 20922789888000.0
-_C14 = 1.0 / 87178291200.0
-_C12 = -1.0 / 479001600.0
-_C10 = 1.0 / 3628800.0
-_C8 = -1.0 / 40320.0
-_C6 = 1.0 / 720.0
-_C4 = -1.0 / 24.0
-_C2 = 0.5
-
-
-@numba.njit(inline="always", **JIT)
-def sincos_half_pi(x):
-    """``(sin x, cos x)`` for |x| ≤ π/2: Taylor polynomials to x¹⁹ and x²⁰ (truncation
-    error < 3e-16), in `x`'s float type; for float32 to x¹³ and x¹² (truncation < 7e-9,
-    below float32's rounding: 7 multiply-adds fewer). Branch-free, so loops calling it
-    vectorise."""
-    x2 = x * x
-    if single(x):
-        s = like(x, _S13)
-    else:
-        s = like(x, _S19)
-        s = s * x2 + like(x, _S17)
-        s = s * x2 + like(x, _S15)
-        s = s * x2 + like(x, _S13)
-    s = s * x2 + like(x, _S11)
-    s = s * x2 + like(x, _S9)
-    s = s * x2 + like(x, _S7)
-    s = s * x2 + like(x, _S5)
-    s = s * x2 + like(x, _S3)
-    s = (s * x2) * x + x
-    if single(x):
-        c = like(x, _C12)
-    else:
-        c = like(x, _C20)
-        c = c * x2 + like(x, _C18)
-        c = c * x2 + like(x, _C16)
-        c = c * x2 + like(x, _C14)
-        c = c * x2 + like(x, _C12)
-    c = c * x2 + like(x, _C10)
-    c = c * x2 + like(x, _C8)
-    c = c * x2 + like(x, _C6)
-    c = c * x2 + like(x, _C4)
-    c = c * x2 + like(x, _C2)
-    c = like(x, 1.0) - c * x2
-    return s, c
 
 
 # `_sin_cos`: the sin/cos of slerps and powers (`qpow_within_one`; `graphrt.fast.sampling`
@@ -208,6 +151,13 @@ def _sin_cos_typed(x):
     return lambda x: _sin_cos64(x)
 
 
+
+@numba.njit(inline="always", **JIT)
+def sincos_half_pi(x):
+    """``(sin x, cos x)`` for |x| ≤ π/2 in x's float type (`_sin_cos`, callable from
+    Python too)."""
+    return _sin_cos(x)
+
 # π/2 = _PIO2_HI + _PIO2_LO + _PIO2_LO2, _PIO2_HI with 24 significant bits (a float32): q·_PIO2_HI
 # is exact in float64 for |q| < 2²⁹, so the reduction below loses nothing there.
 _PIO2_HI = float(np.float32(HALF_PI))
@@ -230,57 +180,6 @@ def sincos(x):
     s = -s if (m & 2) == 2 else s
     c = -c if ((m + 1) & 2) == 2 else c
     return s, c
-
-
-# asin(x) = x + x·y·P(y), y = x² ≤ 1/4: P of degree 12 interpolated at Chebyshev nodes of
-# [0, 1/4] from asin's Taylor series (all terms positive, so exact to rounding); |error|
-# of P < 6e-17, of `acos01` ≤ 2.3e-16 (1 ulp of π/2) against libm over [0, 1].
-_A0 = 0.16666666666666669
-_A1 = 0.07499999999998179
-_A2 = 0.04464285714689284
-_A3 = 0.030381944103775645
-_A4 = 0.02237217413464853
-_A5 = 0.017352367940899876
-_A6 = 0.013971544086940523
-_A7 = 0.011476240275258084
-_A8 = 0.010340299916765043
-_A9 = 0.005388412074338341
-_A10 = 0.01757475405240187
-_A11 = -0.015104160381114534
-_A12 = 0.028918495842234482
-
-
-@numba.njit(inline="always", **JIT)
-def asin_half(x):
-    """arcsin x for x in [0, 1/2]: ``x + x·y·P(y)``, y = x²; float32 drops P's terms of
-    degree 9 to 12 (< 5e-9 at y = 1/4: within float32's rounding, 4 multiply-adds fewer)."""
-    y = x * x
-    if single(x):
-        p = like(x, _A8)
-    else:
-        p = like(x, _A12)
-        p = p * y + like(x, _A11)
-        p = p * y + like(x, _A10)
-        p = p * y + like(x, _A9)
-        p = p * y + like(x, _A8)
-    p = p * y + like(x, _A7)
-    p = p * y + like(x, _A6)
-    p = p * y + like(x, _A5)
-    p = p * y + like(x, _A4)
-    p = p * y + like(x, _A3)
-    p = p * y + like(x, _A2)
-    p = p * y + like(x, _A1)
-    p = p * y + like(x, _A0)
-    return x + x * (y * p)
-
-
-@numba.njit(inline="always", **JIT)
-def acos01(c):
-    """arccos c for c in [0, 1], branch-free (vectorisable): ``2·asin √((1−c)/2)`` above
-    1/2 (exact argument: 1 − c is exact there), ``π/2 − asin c`` below."""
-    big = c > like(c, 0.5)
-    a = asin_half(np.sqrt((like(c, 1.0) - c) * like(c, 0.5)) if big else c)
-    return like(c, 2.0) * a if big else like(c, HALF_PI) - a
 
 
 # atan x = x + x·y·P(y), y = x², for |x| ≤ tan(π/12): atan's series in y economised on
@@ -318,48 +217,49 @@ def atan_twelfth(x):
 
 
 @numba.njit(**_SC_JIT)
-def half_angle(w, x, y, z):
-    """``(φ, 1/|v|, small)`` of q = (w, v): φ = atan2(|v|, |w|) in [0, π/2], the half
-    angle of ±q with w ≥ 0, 1/|v|, and ``small``: |v| < 1e-12, where 1/|v| is not
-    computed (a power takes ``sin fφ/|v|`` as f there).
+def atan2_inv(y, x, small):
+    """``(atan2(y, x), 1/y)`` for y, x ≥ 0 (an angle in [0, π/2]; 0 for (0, 0)); where
+    `small` is True 1/y is not computed (y counts as 1 in the shared reciprocal, so a
+    tiny or zero y cannot overflow it). The half angle of a quaternion, ``atan2(|v|,
+    |w|)``, and a slerp's ``θ = atan2(sin θ, cos θ)``, with the 1/|v| or 1/sin θ both need.
 
-    One square root and one division: with a = min(|v|, |w|), b = max, t = a/b ≤ 1 and,
-    above tan(π/12), ``atan t = π/6 + atan((√3a − b)/(√3b + a))`` (an argument within
-    ±tan(π/12) again); φ = atan t, or π/2 − atan t when |v| > |w|. The three quotients
-    a/b, (√3a − b)/(√3b + a) and 1/|v| come from one reciprocal of b·(√3b + a)·|v|. The
-    asin form (`acos01`) needed |q| first: three square roots and two divisions, the
-    costliest instructions of a power (≈ 0.5 and 0.3 ns per value in float64 here)."""
-    one = like(w, 1.0)
-    vn = np.sqrt(x * x + y * y + z * z)
-    aw = abs(w)
-    big = vn > aw
-    a = aw if big else vn
-    b = vn if big else aw
-    small = vn < like(w, 1e-12)
-    vv = one if small else vn
-    e = like(w, _SQRT3) * b + a
-    prod = b * e * vv
-    d = np.divide(one, one if prod == like(w, 0.0) else prod)     # q = 0: φ = 0, as atan2(0, 0)
-    t = a * (e * vv) * d
-    far = t > like(w, _TAN_PI_12)
-    at = atan_twelfth((like(w, _SQRT3) * a - b) * (b * vv) * d if far else t)
-    ang = like(w, _PI_6) + at if far else at
-    return (like(w, HALF_PI) - ang if big else ang), (b * e) * d, small
+    One division: with a = min(y, x), b = max(y, x), t = a/b ≤ 1 and, above tan(π/12),
+    ``atan t = π/6 + atan((√3a − b)/(√3b + a))`` (an argument within ±tan(π/12) again);
+    the angle is atan t, or π/2 − atan t when y > x. The three quotients a/b,
+    (√3a − b)/(√3b + a) and 1/y come from one reciprocal of b·(√3b + a)·y. The asin forms
+    they replace (`atan2(|v|, |w|)` through |q|, ``arccos c = 2·asin √((1 − c)/2)``) took
+    two more square roots and one more division, the costliest instructions of a power or
+    a slerp (≈ 0.5 and 0.3 ns per float64 value on the bench machine, against 0.03 for a
+    multiply-add)."""
+    one = like(x, 1.0)
+    big = y > x
+    a = x if big else y
+    b = y if big else x
+    yy = one if small else y
+    e = like(x, _SQRT3) * b + a
+    prod = b * e * yy
+    d = np.divide(one, one if prod == like(x, 0.0) else prod)     # (0, 0): angle 0, as atan2
+    t = a * (e * yy) * d
+    far = t > like(x, _TAN_PI_12)
+    at = atan_twelfth((like(x, _SQRT3) * a - b) * (b * yy) * d if far else t)
+    ang = like(x, _PI_6) + at if far else at
+    return (like(x, HALF_PI) - ang if big else ang), (b * e) * d
 
 
 @numba.njit(inline="always", **JIT)
 def slerp_weights(d, t):
     """``(w0, w1)`` with ``slerp(a, b, t) = w0·a + w1·b`` the short way, from ``d = a·b``
-    (`graphrt.runtime.kernels.slerp_weights`): ``θ = arccos|d|``, ``w1 = ±sin tθ / sin θ``,
-    ``w0 = cos tθ − |d|·sin tθ / sin θ``; equal inputs (sin θ = 0) give ``(1 − t, t)``.
-    t = 0 gives exactly (1, 0). Branch-free for t in [0, 1]."""
+    (`graphrt.runtime.kernels.slerp_weights`): ``θ = arccos|d|`` (as `atan2_inv`(sin θ,
+    |d|)), ``w1 = ±sin tθ / sin θ``, ``w0 = cos tθ − |d|·sin tθ / sin θ``; equal inputs
+    (sin θ = 0) give ``(1 − t, t)``. t = 0 gives exactly (1, 0). Branch-free for t in
+    [0, 1]."""
     one = like(d, 1.0)
     c = np.minimum(abs(d), one)
-    theta = acos01(c)
-    sin_theta = np.sqrt((one - c) * (one + c))
-    s, c_t = sincos_half_pi(theta * t)       # tθ in [0, π/2] for t in [0, 1]
+    sin_theta = np.sqrt((one - c) * (one + c))      # 1 − c is exact where it matters (c > 1/2)
     equal = sin_theta == like(d, 0.0)
-    w1 = t if equal else np.divide(s, sin_theta)
+    theta, inv_sin = atan2_inv(sin_theta, c, equal)
+    s, c_t = _sin_cos(theta * t)                    # tθ in [0, π/2] for t in [0, 1]
+    w1 = t if equal else s * inv_sin
     c_t = one if equal else c_t
     c = one if equal else c
     w0 = c_t - c * w1
@@ -377,8 +277,19 @@ def qmul(aw, ax, ay, az, bw, bx, by, bz):
 
 
 @numba.njit(inline="always", **JIT)
+def _half_angle(w, x, y, z):
+    """``(φ, 1/|v|, small)`` of q = (w, v): φ = atan2(|v|, |w|) in [0, π/2], the half
+    angle of ±q with w ≥ 0; small: |v| < 1e-12, where 1/|v| is not computed (a power
+    takes ``sin fφ/|v|`` as f there)."""
+    vn = np.sqrt(x * x + y * y + z * z)
+    small = vn < like(w, 1e-12)
+    half, inv_vn = atan2_inv(vn, abs(w), small)
+    return half, inv_vn, small
+
+
+@numba.njit(inline="always", **JIT)
 def _qpow_scaled(w, x, y, z, f, inv_vn, small, s, c):
-    """``(cos fφ, ±sin fφ · v/|v|)`` from s = sin fφ, c = cos fφ (`half_angle`);
+    """``(cos fφ, ±sin fφ · v/|v|)`` from s = sin fφ, c = cos fφ (`_half_angle`);
     ``sin fφ/|v| → f`` for |v| < 1e-12; the sign of w taken back."""
     k = f if small else s * inv_vn
     k = k * np.copysign(like(w, 1.0), w)
@@ -388,9 +299,9 @@ def _qpow_scaled(w, x, y, z, f, inv_vn, small, s, c):
 @numba.njit(inline="always", **JIT)
 def qpow(w, x, y, z, f):
     """``q^f = slerp(1, q, f)`` the short way for any real f (`kernels.qpow`): with half
-    angle ``φ = atan2(|v|, |w|)`` (`half_angle`), ``(cos fφ, ±sin fφ · v/|v|)``, and
+    angle ``φ = atan2(|v|, |w|)`` (`_half_angle`), ``(cos fφ, ±sin fφ · v/|v|)``, and
     ``sin fφ/|v| → f`` for |v| < 1e-12."""
-    half, inv_vn, small = half_angle(w, x, y, z)
+    half, inv_vn, small = _half_angle(w, x, y, z)
     s, c = sincos(f * half)
     return _qpow_scaled(w, x, y, z, f, inv_vn, small, s, c)
 
@@ -399,7 +310,7 @@ def qpow(w, x, y, z, f):
 def qpow_within_one(w, x, y, z, f):
     """`qpow` for |f| ≤ 1: fφ then lies in [−π/2, π/2], where `_sin_cos` needs no
     quadrant reduction (values agree with `qpow` to rounding)."""
-    half, inv_vn, small = half_angle(w, x, y, z)
+    half, inv_vn, small = _half_angle(w, x, y, z)
     s, c = _sin_cos(f * half)
     return _qpow_scaled(w, x, y, z, f, inv_vn, small, s, c)
 
