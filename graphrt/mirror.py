@@ -24,7 +24,11 @@ the x = 0 plane), in one of two modes (``rig.mirror_mode``):
   exact when the hierarchy is mirror-symmetric (the partner's parent is the parent's
   partner) and the rest pose is symmetric in positions. Where ``A_i`` and ``B_i`` are
   the identity (all of CMU's BVH, whose rest frames are the model axes) it reduces to
-  the channel-by-channel rule.
+  the channel-by-channel rule. On a rig that is not symmetric at rest (CMU: left and
+  right bones of different lengths) the rotations are still mirrored exactly, but no
+  pose can put the joints on the reflected positions; the position error is exactly
+  the rest offsets' asymmetry carried along the chain by the mirrored rotations (about
+  2 % of the rig's size on CMU captures; docs/poses-rigs-clips.md, "The limit").
 
 `MirrorTable` holds the precomputed arrays; `MirrorTable.apply` mirrors a batch with one
 gather per array plus, in model space, two quaternion products over the slots that

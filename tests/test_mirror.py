@@ -298,3 +298,67 @@ def test_fox_model_space_mirror_reflects_world():
     twice = mirror_pose(rig, mirror_pose(rig, pose))
     assert np.allclose(twice.floats, pose.floats, atol=1e-9 * size)
     assert np.allclose(Q.canonical(twice.quats), Q.canonical(pose.quats), atol=1e-12)
+
+
+# -- an asymmetric rest pose (CMU BVH): the limit of model-space mirroring -------------------
+
+CMU_WALK = "bvh/cmu_12_01_walk.bvh"
+
+
+def _cmu_walk(rig=None):
+    path = shared_file(CMU_WALK)
+    rig = rig or graphrt.load_rig(path)
+    clip = graphrt.load_clip(path, rig=rig).bind(rig)
+    return rig, clip.evaluate(np.linspace(clip.start, clip.end, 25))
+
+
+def test_cmu_mirror_is_exact_in_rotations_and_its_position_error_is_the_rest_asymmetry():
+    """CMU skeletons are not symmetric at rest (LeftForeArm 4.92 long, RightForeArm 4.64),
+    so no pose of the rig puts its joints at the reflected positions. Model-space mirroring
+    is exact in world rotations (each joint's change from rest is the reflected partner's),
+    and the position error is exactly the rest asymmetry of the bones along the chain,
+    carried by the mirrored rotations: x'_i − M·x_p = Σ_k G'_parent(k) · (o_k − M·o_partner(k))
+    (positions relative to the root, CMU's rest rotations being the identity)."""
+    rig, pose = _cmu_walk()
+    assert mirror_table(rig).is_signed_permutation                    # identity rest frames
+    partner = np.asarray(rig.joint_mirror)
+    parents = [j.parent for j in rig.joints]
+    assert all(parents[partner[i]] == (partner[parents[i]] if parents[i] >= 0 else -1)
+               for i in range(len(parents)))                           # a symmetric hierarchy
+    world = rig.forward_kinematics(pose)
+    mirrored = rig.forward_kinematics(rig.mirror(pose))
+    np.testing.assert_allclose(mirrored[..., :3, :3], M @ world[:, partner][..., :3, :3] @ M, atol=1e-12)
+
+    rel = lambda w: w[..., :3, 3] - w[:, :1, :3, 3]                   # noqa: E731
+    error = rel(mirrored) - rel(world)[:, partner] @ M.T
+    offsets = np.array([j.offset for j in rig.joints])
+    asymmetry = offsets - offsets[partner] @ M.T                       # (J, 3), zero for a symmetric rig
+    expected = np.zeros_like(error)
+    for i in range(1, len(parents)):                                   # parents come first
+        p = parents[i]
+        carried = np.einsum("bij,j->bi", mirrored[:, p, :3, :3], asymmetry[i])
+        expected[:, i] = (expected[:, p] if p > 0 else 0.0) + carried
+    size = np.ptp(rel(world).reshape(-1, 3), axis=0).max()
+    np.testing.assert_allclose(error, expected, atol=1e-9 * size)
+    worst = np.linalg.norm(error, axis=-1).max()
+    assert 0.01 * size < worst < 0.05 * size                           # about 0.49 on a 25-unit rig
+
+
+def test_cmu_motion_on_a_symmetrised_skeleton_mirrors_exactly():
+    """The same motion on the rig with each bone pair's offsets averaged into mirror
+    images: every joint lands on its partner's reflected position."""
+    import dataclasses
+    rig = graphrt.load_rig(shared_file(CMU_WALK))
+    partner = rig.joint_mirror
+    joints = []
+    for i, j in enumerate(rig.joints):
+        mirrored_partner = M @ np.asarray(rig.joints[partner[i]].offset)
+        offset = j.offset if j.parent < 0 else tuple((np.asarray(j.offset) + mirrored_partner) / 2)
+        joints.append(dataclasses.replace(j, offset=offset))
+    symmetric = dataclasses.replace(rig, joints=tuple(joints))
+    _, pose = _cmu_walk(symmetric)
+    world = symmetric.forward_kinematics(pose)
+    mirrored = symmetric.forward_kinematics(symmetric.mirror(pose))
+    rel = lambda w: w[..., :3, 3] - w[:, :1, :3, 3]                   # noqa: E731
+    size = np.ptp(rel(world).reshape(-1, 3), axis=0).max()
+    assert np.abs(rel(mirrored) - rel(world)[:, list(partner)] @ M.T).max() < 1e-9 * size
