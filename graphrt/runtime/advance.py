@@ -37,6 +37,7 @@ class LoopBlock:
     rates: np.ndarray          # (k, 1) clip seconds per second
     durations: np.ndarray      # (k, 1)
     inverse: np.ndarray        # (k, 1) 1 / duration, as players.advance computes it
+    ids: np.ndarray            # (k,) intp: the player ids, for the compiled kernel
 
 
 @dataclass(frozen=True, eq=False)
@@ -104,7 +105,8 @@ def _block(pids: list[int], players_, clips) -> LoopBlock:
     index = slice(pids[0], pids[-1] + 1) if consecutive else np.array(pids, dtype=np.intp)
     d = [float(clips[players_[pid].clip].duration) for pid in pids]
     rates = np.array([[float(players_[pid].rate.const) if players_[pid].rate.is_const else np.nan] for pid in pids])
-    return LoopBlock(index, rates, np.array(d).reshape(-1, 1), np.array([1.0 / x for x in d]).reshape(-1, 1))
+    return LoopBlock(index, rates, np.array(d).reshape(-1, 1), np.array([1.0 / x for x in d]).reshape(-1, 1),
+                     np.array(pids, dtype=np.intp))
 
 
 def _sync_plan(grp, scopes, players_, clips) -> SyncPlan:
@@ -154,7 +156,8 @@ def _fused_block(block: LoopBlock | None, sync_plans: tuple[SyncPlan, ...]) -> L
     if not (isinstance(a.players, slice) and isinstance(b.players, slice) and a.players.stop == b.players.start):
         return None
     return LoopBlock(slice(a.players.start, b.players.stop), np.vstack([a.rates, b.rates]),
-                     np.vstack([a.durations, b.durations]), np.vstack([a.inverse, b.inverse]))
+                     np.vstack([a.durations, b.durations]), np.vstack([a.inverse, b.inverse]),
+                     np.concatenate([a.ids, b.ids]))
 
 
 def build_advance_plans(scopes, players_, clips, syncs) -> tuple[AdvancePlan, ...]:
@@ -207,6 +210,12 @@ def _advance_block(st: RuntimeState, block: LoopBlock, rows: np.ndarray, start: 
                    rates: np.ndarray | None = None) -> None:
     """`players.advance` (end mode loop) for every player of the block at once, at the
     block's constant rates or at `rates` (k, n)."""
+    if st.kernels is not None:
+        # The compiled backend: one call instead of ~12 numpy calls, the same bits.
+        _fast_players().advance_block(st.p_time, st.p_loops, st.p_rate, st.p_at, block.ids, rows, start,
+                                    block.rates if rates is None else rates, block.durations, block.inverse,
+                                    st.dt)
+        return
     P = block.players
     every = rows is st.all_idx
     key = P if every else (P, rows) if isinstance(P, slice) else np.ix_(P, rows)
@@ -225,6 +234,17 @@ def _advance_block(st: RuntimeState, block: LoopBlock, rows: np.ndarray, start: 
         st.p_loops[key] = st.p_loops[P].take(rows, axis=1) + n.astype(np.int64)
     st.p_rate[key] = rates
     st.p_at[key] = st.dt
+
+
+_FAST_PLAYERS: list = []
+
+
+def _fast_players():
+    """`graphrt.fast.players`, imported on first use (it imports numba)."""
+    if not _FAST_PLAYERS:
+        from ..fast import players as fast_players
+        _FAST_PLAYERS.append(fast_players)
+    return _FAST_PLAYERS[0]
 
 
 def advance_machine(st: RuntimeState, mid: int, rows: np.ndarray, start: np.ndarray,
@@ -280,6 +300,17 @@ def _advance_player(st: RuntimeState, pid: int, rows: np.ndarray, start: np.ndar
     g = st.graph
     p = g.players[pid]
     clip = g.clips[p.clip]
+    if (st.kernels is not None and p.end != "loop" and clip.duration > 0 and not clip.marker_times.size
+            and pid not in st.p_delta):
+        # The compiled backend, for a player that holds, stops or sends an event at its
+        # end (no markers, no root motion): one call instead of ~25, the same bits.
+        offset = np.empty(rows.shape[0])
+        if _fast_players().advance_clamped(st.p_time, st.p_done, st.p_rate, st.p_at, pid, rows, start, rate,
+                                           st.dt, clip.duration, p.end == "stop", offset) and p.end == "event":
+            r = np.flatnonzero(~np.isnan(offset))
+            st.log.add(rows[r], start[r] + offset[r], p.end_event, scope=p.scope, kind=PLAYER,
+                       source=pid, status=np.where(passive[r], PASSIVE, PENDING))
+        return
     state = players.PlayerState(st.p_loops[pid, rows], st.p_time[pid, rows], st.p_done[pid, rows])
     res = players.advance(state, rate, st.dt - start, clip.duration, p.end,
                           markers=clip.marker_times if clip.marker_times.size else None)
