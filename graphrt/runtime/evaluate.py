@@ -151,17 +151,16 @@ def _evaluate_scope(st: RuntimeState, scope_id: int, rows: np.ndarray, dest: Pos
     reads, chain = _scope_plan(st, scope_id)
     fusion = _fusion_plan(st, scope_id)
     deferred: dict = {}                  # fused blend spaces a combine evaluates (`_FusedRows`)
+    skip = fusion.players if fusion is not None else ()
     for i, op in enumerate(ops):
         sel = need[i]
-        if sel is None or sel is False:
-            continue
+        if sel is None or sel is False or i in skip:
+            continue          # not needed, or a clip of a fused blend space (sampled in its kernel)
         sub = None
         if isinstance(sel, np.ndarray) and not sel.all():
             if not sel.any():
                 continue
             sub = np.flatnonzero(sel)
-        if fusion is not None and i in fusion.players:
-            continue          # a clip of a fused blend space: sampled inside its kernel
         if fusion is not None and i in fusion.blends:
             comb = fusion.combines.get(i)
             if comb is not None and _whole(need[comb[0]]):
@@ -566,15 +565,21 @@ def _buffer(st: RuntimeState, key: tuple, n: int, fshape: tuple, qshape: tuple, 
     Rows of earlier frames are not kept in place when n changes, only finite values."""
     buffers = st.__dict__.setdefault("_scatter_buffers", {})
     held = buffers.get(key)
+    # The last view handed out is kept: most buffers see the same n frame after frame,
+    # and building the view costs 7 µs (a tenth of the pose phase's Python at N = 100).
+    if held is not None and held[3] == n and held[2] == qshape and held[0].shape[1:] == fshape \
+            and held[0].dtype == dtype:
+        return held[4]
     q_rest = qshape[:-1]
     q_size = int(np.prod(q_rest, dtype=np.int64)) * qshape[-1]
     if (held is None or held[0].shape[0] < n or held[0].shape[1:] != fshape or held[2] != qshape
             or held[0].dtype != dtype or held[1].dtype != dtype):
         cap = max(n, min(st.count, ROOT_CHUNK))   # every scope sees at most a chunk of rows
-        held = (np.zeros((cap,) + fshape, dtype=dtype), np.zeros(cap * q_size, dtype=dtype), qshape)
+        held = [np.zeros((cap,) + fshape, dtype=dtype), np.zeros(cap * q_size, dtype=dtype), qshape, -1, None]
         buffers[key] = held
     quats = held[1][: n * q_size].reshape((qshape[-1], n) + q_rest).transpose(1, 2, 0)
-    return Pose(held[0][:n], quats)
+    held[3], held[4] = n, Pose(held[0][:n], quats)
+    return held[4]
 
 
 def _ones(st: RuntimeState, n: int) -> np.ndarray:
