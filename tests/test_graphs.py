@@ -213,11 +213,11 @@ def test_text_forms_are_the_yaml_machines(name):
         assert (machine.states[s.name].end == "event") == s.left_by_end
 
 
-def test_the_bvh_graph_validates_with_the_shared_root():
-    from conftest import SHARED_DATA, shared_file
+def test_the_bvh_graph_validates_with_the_shared_root(tmp_path):
+    from conftest import SHARED_DATA
+    from shared_documents import shared_document
     from graphrt.compile.validate import validate_file
-    shared_file("bvh/cmu_12_01_walk.bvh")
-    path = PROJECT / "tests" / "data" / "bvh_walk.yaml"
+    path = shared_document("bvh_walk.yaml", tmp_path)
     result = validate_file(path, roots=[SHARED_DATA])
     assert result.errors == []
     outside = validate_file(path)                      # without the root: refused, not read
@@ -493,12 +493,13 @@ def test_character_instances_are_independent():
 
 
 @needs_runtime
-def test_bvh_walk_root_motion_follows_the_capture():
+def test_bvh_walk_root_motion_follows_the_capture(tmp_path):
     from conftest import SHARED_DATA, shared_file
+    from shared_documents import shared_document
     bvh = shared_file("bvh/cmu_12_01_walk.bvh")
     raw = graphrt.load_clip(bvh, scale=0.056444)
     start, end = raw.evaluate(np.array([raw.start, raw.end])).floats[:, :3]
-    graph = graphrt.load(PROJECT / "tests" / "data" / "bvh_walk.yaml", roots=[SHARED_DATA])
+    graph = graphrt.load(shared_document("bvh_walk.yaml", tmp_path), roots=[SHARED_DATA])
     crowd = graph.instantiate(1)
     dt = 1.0 / 120.0
     frames = int(round(raw.duration / dt))

@@ -156,11 +156,12 @@ def test_set_ground_errors_name_the_problem():
         no_mover.set_ground(lambda x, z: 0 * x)
 
 
-def test_bvh_walk_world_root_path_is_the_capture_at_every_frame():
+def test_bvh_walk_world_root_path_is_the_capture_at_every_frame(tmp_path):
     """Issue 4, Must show: mover ∘ in-place root = the captured root, through the runtime."""
     from conftest import SHARED_DATA, shared_file
+    from shared_documents import shared_document
     raw = graphrt.load_clip(shared_file("bvh/cmu_12_01_walk.bvh"), scale=0.056444)
-    crowd = graphrt.load(ROOT / "tests" / "data" / "bvh_walk.yaml", roots=[SHARED_DATA]).instantiate(1)
+    crowd = graphrt.load(shared_document("bvh_walk.yaml", tmp_path), roots=[SHARED_DATA]).instantiate(1)
     dt = 1 / 60
     k = np.arange(1, int(raw.duration / dt) + 1)
     worlds = []
