@@ -18,6 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import players
+from .blendspace import BlendspaceKind
 from .events import PASSIVE, PENDING, PLAYER
 from .schedule import BlendspaceOp
 from .state import Env, RuntimeState, values
@@ -428,13 +429,36 @@ def input_coefficients(op, env: Env, n: int) -> list[np.ndarray]:
 
 
 def blendspace_weights(op: BlendspaceOp, env: Env, n: int) -> np.ndarray:
-    """(n, samples) weights of a blendspace at its axes' values."""
+    """(n, samples) weights of a blendspace at its axes' values (asked for by the sync
+    rates here and by the pose phase)."""
     if len(op.axes) == 1:      # (n, 1) without np.stack's cost (3 µs); the space only reads it
-        return op.space.weights(values(op.axes[0], env, n)[:, None])
-    coords = np.empty((n, len(op.axes)))
-    for d, a in enumerate(op.axes):
-        coords[:, d] = values(a, env, n)
-    return op.space.weights(coords)
+        coords = values(op.axes[0], env, n)[:, None]
+    else:
+        coords = np.empty((n, len(op.axes)))
+        for d, a in enumerate(op.axes):
+            coords[:, d] = values(a, env, n)
+    space = op.space
+    if env.st.kernels is not None and space.kind in _GRID_KINDS:
+        # The compiled backend: one call for a grid space's weights, the same bits
+        # (≈ 14 / 28 µs of numpy for a line / a 3 × 3 grid at 100 rows).
+        tables = space.__dict__.get("_fast_tables")
+        if tables is None:
+            tables = _fast_blendspace().grid_tables(space)
+            object.__setattr__(space, "_fast_tables", tables)      # built once per space
+        return _fast_blendspace().grid_weights(tables, coords)
+    return space.weights(coords)
+
+
+_GRID_KINDS = (BlendspaceKind.LINE, BlendspaceKind.GRID2, BlendspaceKind.GRID3)
+_FAST_BLENDSPACE: list = []
+
+
+def _fast_blendspace():
+    """`graphrt.fast.blendspace`, imported on first use (it imports numba)."""
+    if not _FAST_BLENDSPACE:
+        from ..fast import blendspace as fast_blendspace
+        _FAST_BLENDSPACE.append(fast_blendspace)
+    return _FAST_BLENDSPACE[0]
 
 
 def reset_players(st: RuntimeState, scope_id: int, rows: np.ndarray, offset: np.ndarray,
