@@ -336,20 +336,21 @@ def _cm_linear(t, rows, mapped, times, inv_dt, inv_step, uniform, angles, inv_si
     if not _rows_fit(n, rows, mapped, block_t.shape[1]):
         return False
     g = block_t.shape[2]
-    w0 = np.empty(g, dtype=q0_t.dtype)
-    w1 = np.empty(g, dtype=q0_t.dtype)
+    h = np.empty(1, dtype=q0_t.dtype)
     for r in range(n):
         o = rows[r] if mapped else r
         i, u = _locate(t[r], times, inv_dt, inv_step, uniform)
-        w0[0] = u
-        uu = w0[0]
+        h[0] = u
+        uu = h[0]
+        # One loop, weights in registers (as `_clip_kernel`): unit stride on every side
         for j in range(g):
             s, c = _sin_cos(uu * angles[i, j])
-            w1[j] = inv_sin[i, j] * s
-            w0[j] = c - cot[i, j] * s
-        for k in range(4):
-            for j in range(g):
-                block_t[k, o, j] = w0[j] * q0_t[i, k, j] + w1[j] * q1_t[i, k, j]
+            b = inv_sin[i, j] * s
+            a = c - cot[i, j] * s
+            block_t[0, o, j] = a * q0_t[i, 0, j] + b * q1_t[i, 0, j]
+            block_t[1, o, j] = a * q0_t[i, 1, j] + b * q1_t[i, 1, j]
+            block_t[2, o, j] = a * q0_t[i, 2, j] + b * q1_t[i, 2, j]
+            block_t[3, o, j] = a * q0_t[i, 3, j] + b * q1_t[i, 3, j]
     return True
 
 
