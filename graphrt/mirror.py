@@ -30,6 +30,10 @@ the x = 0 plane), in one of two modes (``rig.mirror_mode``):
   the rest offsets' asymmetry carried along the chain by the mirrored rotations (about
   2 % of the rig's size on CMU captures; docs/poses-rigs-clips.md, "The limit").
 
+`rest_asymmetry(rig)` measures how far each rest joint is from its partner's reflected
+position, and `check_rest_symmetry(rig)` turns a large one into a warning that says where
+it starts (e.g. a BVH whose all-zero pose is not its bind pose: 002_03's face).
+
 `MirrorTable` holds the precomputed arrays; `MirrorTable.apply` mirrors a batch with one
 gather per array plus, in model space, two quaternion products over the slots that
 need them. Mirroring twice gives the pose back (Euler angles through the quaternion
@@ -45,6 +49,7 @@ from typing import Iterable, Mapping
 import numpy as np
 
 from . import quat as Q
+from .diagnostics import Diagnostic, Severity
 from .kinematics import layout
 from .pose import Pose
 from .rig import FloatChannel, FloatKind, MirrorMode, QuatSlot, Rig
@@ -52,7 +57,7 @@ from .rig import FloatChannel, FloatKind, MirrorMode, QuatSlot, Rig
 __all__ = [
     "side_swaps", "partner_name", "channel_sign", "reflect_signs", "reflect",
     "joint_partners", "with_mirror_tables", "MirrorTable", "EulerBlock", "TranslationBlock",
-    "mirror_table", "mirror_pose",
+    "mirror_table", "mirror_pose", "rest_asymmetry", "check_rest_symmetry",
 ]
 
 _AXES = "xyz"
@@ -457,3 +462,76 @@ def mirror_table(rig: Rig) -> MirrorTable:
 def mirror_pose(rig: Rig, pose: Pose) -> Pose:
     """`pose` (a batch) mirrored left/right; a new Pose, the input is unchanged."""
     return mirror_table(rig).apply(pose)
+
+
+# -- is the rest pose symmetric? ----------------------------------------------------------
+
+def _reflection(plane: str) -> np.ndarray:
+    m = np.eye(3)
+    m[_plane_axis(plane), _plane_axis(plane)] = -1.0
+    return m
+
+
+def _rest_positions(rig: Rig) -> np.ndarray:
+    """(J, 3) rest positions relative to the root (the mirror keeps the root on its side)."""
+    world = rig.forward_kinematics(rig.rest_pose(1, dtype=np.float64))[0, :, :3, 3]
+    return world - world[0]
+
+
+def rest_asymmetry(rig: Rig) -> np.ndarray:
+    """(J,) distance from each joint's rest position to its partner's, reflected.
+
+    Zero on a rig that is symmetric at rest. Model-space mirroring maps rest onto rest,
+    so the joints of a mirrored pose miss the reflected positions by about these
+    distances (carried along by the pose); see docs/poses-rigs-clips.md, "The limit".
+    """
+    rig = _filled(rig)
+    rest = _rest_positions(rig)
+    partner = np.asarray(rig.joint_mirror, dtype=np.intp)
+    return np.linalg.norm(rest - rest[partner] @ _reflection(rig.mirror_plane).T, axis=-1)
+
+
+def check_rest_symmetry(rig: Rig, tolerance: float = 0.05) -> list[Diagnostic]:
+    """A warning (code ``mirror-rest-asymmetric``) when some joint's `rest_asymmetry` is
+    more than `tolerance` times the rest pose's size, else nothing.
+
+    The message names the worst joint and the joint where its asymmetry starts (its
+    highest ancestor still within tolerance, whose children are laid out asymmetrically).
+    The usual causes, told apart in the hint: joints off the plane without a partner by
+    name, or a subtree whose bind orientation lives in its rotation channels, so that the
+    all-zero pose is not the rig's symmetric bind pose (docs/poses-rigs-clips.md, "The
+    limit"). CMU captures stay under the default (their bones' own asymmetry, about 2 %).
+    """
+    rig = _filled(rig)
+    if not rig.joints:
+        return []
+    rest = _rest_positions(rig)
+    size = float(np.ptp(rest, axis=0).max())
+    asym = rest_asymmetry(rig)
+    limit = tolerance * size
+    worst = int(np.argmax(asym))
+    if size == 0.0 or asym[worst] <= limit:
+        return []
+    names = rig.joint_names
+    start = worst
+    while rig.joints[start].parent >= 0 and asym[rig.joints[start].parent] > limit:
+        start = rig.joints[start].parent
+    origin = rig.joints[start].parent
+    below = f"below {names[origin]!r}" if origin >= 0 else f"at {names[start]!r}"
+    over = np.flatnonzero(asym > limit)
+    unpaired = [names[i] for i in over if rig.joint_mirror[i] == i]
+    if rig.joint_mirror[worst] == worst:
+        hint = (f"{len(unpaired)} of them have no partner by name ({', '.join(map(repr, unpaired[:4]))}"
+                f"{', …' if len(unpaired) > 4 else ''}): pair them with "
+                "with_mirror_tables(rig, overrides={...}), or check rig.mirror_plane")
+    else:
+        hint = ("if the all-zero pose is not the rig's bind pose (the bind orientation is in the "
+                "rotation channels), set those channels' rest values to the bind values; "
+                "docs/poses-rigs-clips.md, 'The limit'")
+    return [Diagnostic(
+        "mirror-rest-asymmetric",
+        f"rest pose is not mirror-symmetric across the {rig.mirror_plane} = 0 plane: "
+        f"{names[worst]!r} is {asym[worst]:.3g} from its partner's reflected position "
+        f"({100 * asym[worst] / size:.1f} % of the rig's {size:.3g}); {len(over)} joints over "
+        f"{100 * tolerance:g} %, starting {below}; mirrored poses are off by about as much there",
+        Severity.WARNING, file=rig.source or None, hint=hint)]

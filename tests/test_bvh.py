@@ -227,6 +227,14 @@ def test_scale_and_end_sites():
 def test_describe():
     text = bvh.describe(shared_file("bvh/131_01.bvh"))
     assert "994" in text and "zxy x12" in text and "Hips" in text
+    assert "mirror: 15 left/right pairs, 8 unpaired" in text and "mirror-rest-asymmetric" not in text
+
+
+def test_describe_warns_of_an_asymmetric_rest_pose():
+    """002_03's face carries its bind orientation in its channels: describe says where."""
+    text = bvh.describe(shared_file("bvh/002_03.bvh"))
+    assert "mirror: 61 left/right pairs, 20 unpaired" in text
+    assert "warning[mirror-rest-asymmetric]" in text and "below 'CC_Base_FacialBone'" in text
 
 
 # -- bad input -----------------------------------------------------------------------------

@@ -362,3 +362,91 @@ def test_cmu_motion_on_a_symmetrised_skeleton_mirrors_exactly():
     rel = lambda w: w[..., :3, 3] - w[:, :1, :3, 3]                   # noqa: E731
     size = np.ptp(rel(world).reshape(-1, 3), axis=0).max()
     assert np.abs(rel(mirrored) - rel(world)[:, list(partner)] @ M.T).max() < 1e-9 * size
+
+
+# -- a rest pose that is not the bind pose (iClone / Character Creator BVH) ------------------
+
+ICLONE_RUN = "bvh/002_03.bvh"
+
+
+def _face_on_bind(rig, pose):
+    """`rig` with the rest values of the face's angles set to the clip's first frame: the
+    file's face bones carry their bind orientation in their channels (CC_Base_FacialBone
+    Zrotation 90, Xrotation 90 in every frame), so its all-zero pose has the face turned 90°."""
+    import dataclasses
+    names = rig.joint_names
+    face = {names.index("CC_Base_FacialBone")}
+    for i, j in enumerate(rig.joints):
+        if j.parent in face:
+            face.add(i)
+    floats = tuple(dataclasses.replace(ch, rest=float(pose.floats[0, k]))
+                   if ch.joint in face and ch.kind is FloatKind.ANGLE else ch
+                   for k, ch in enumerate(rig.floats))
+    return dataclasses.replace(rig, floats=floats)
+
+
+def _position_error(rig, pose):
+    rel = lambda w: w[..., :3, 3] - w[:, :1, :3, 3]                   # noqa: E731
+    world = rig.forward_kinematics(pose)
+    mirrored = rig.forward_kinematics(MirrorTable.build(rig).apply(pose))
+    return np.linalg.norm(rel(mirrored) - rel(world)[:, list(rig.joint_mirror)] @ M.T, axis=-1)
+
+
+def test_iclone_rig_pairs_every_side_joint_and_its_error_is_the_face_rest_pose():
+    """002_03's 142 joints: every CC_Base_L_* pairs with its CC_Base_R_* (61 pairs), the
+    20 centre joints mirror onto themselves. The mirror error is the face's: its all-zero
+    pose is not symmetric (eyes 17.7 apart from their reflected partners), the body is
+    (under 0.2 on a 177-unit rig); check_rest_symmetry says so."""
+    from graphrt.mirror import check_rest_symmetry, rest_asymmetry
+    path = shared_file(ICLONE_RUN)
+    rig = graphrt.load_rig(path)
+    names = rig.joint_names
+    partner = list(rig.joint_mirror)
+    sided = [i for i, n in enumerate(names) if "_L_" in n or "_R_" in n]
+    assert len(sided) == 122
+    for i in sided:
+        left = "_L_" in names[i]
+        assert names[partner[i]] == names[i].replace("_L_" if left else "_R_", "_R_" if left else "_L_")
+    assert all(partner[i] == i for i in range(len(names)) if i not in sided)
+
+    clip = graphrt.load_clip(path, rig=rig).bind(rig)
+    pose = clip.evaluate(np.linspace(clip.start, clip.end, 12))
+    error = _position_error(rig, pose).max(axis=0)
+    face = {"CC_Base_FacialBone"}
+    for j in rig.joints:
+        if j.parent >= 0 and names[j.parent] in face:
+            face.add(j.name)
+    body = [i for i, n in enumerate(names) if n not in face]
+    assert error[body].max() < 0.25
+    assert error[names.index("CC_Base_R_Eye")] > 15.0
+    asym = rest_asymmetry(rig)
+    np.testing.assert_allclose(error[names.index("CC_Base_L_Eye")], asym[names.index("CC_Base_L_Eye")], rtol=1e-3)
+
+    (warning,) = check_rest_symmetry(rig)
+    assert warning.code == "mirror-rest-asymmetric" and warning.severity.value == "warning"
+    assert "'CC_Base_R_Eye'" in warning.message and "below 'CC_Base_FacialBone'" in warning.message
+    assert "bind" in warning.hint
+
+
+def test_iclone_face_on_its_bind_pose_mirrors_like_the_body():
+    """With the face's rest angles set to its bind values (the clip's constant face
+    channels) the rest pose is symmetric and every joint mirrors within 0.2."""
+    from graphrt.mirror import check_rest_symmetry, rest_asymmetry
+    path = shared_file(ICLONE_RUN)
+    rig = graphrt.load_rig(path)
+    clip = graphrt.load_clip(path, rig=rig).bind(rig)
+    pose = clip.evaluate(np.linspace(clip.start, clip.end, 12))
+    bound = _face_on_bind(rig, pose)
+    assert rest_asymmetry(bound).max() < 0.25 < rest_asymmetry(rig).max()
+    assert check_rest_symmetry(bound) == []
+    assert _position_error(bound, pose).max() < 0.25
+    twice = MirrorTable.build(bound).apply(MirrorTable.build(bound).apply(pose))
+    np.testing.assert_allclose(bound.forward_kinematics(twice), bound.forward_kinematics(pose), atol=1e-9)
+
+
+def test_check_rest_symmetry_quiet_on_cmu_and_names_unpaired_joints():
+    from graphrt.mirror import check_rest_symmetry
+    assert check_rest_symmetry(graphrt.load_rig(shared_file(CMU_WALK))) == []    # 1.9 % < 5 %
+    rig = graphrt.load_rig(shared_file("gltf/RiggedFigure.gltf"))                # joints named nodeN
+    (warning,) = check_rest_symmetry(rig)
+    assert "no partner by name" in warning.hint and "overrides" in warning.hint

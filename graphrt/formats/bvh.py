@@ -23,7 +23,8 @@ Mapping (see docs/poses-rigs-clips.md, "BVH and glTF"):
 Character Creator exports) take ``scale = 0.01``.
 
 Mirroring is model-space across the x = 0 plane (BVH joint frames are not mirror
-symmetric). Errors are `FormatError`s with the file and line: ``bvh-syntax`` (structure,
+symmetric); `describe` reports the partners and warns when the rest pose is not
+symmetric (`graphrt.mirror.check_rest_symmetry`). Errors are `FormatError`s with the file and line: ``bvh-syntax`` (structure,
 unknown keyword or channel), ``bvh-count`` (channel or frame counts), ``bvh-number``
 (a non-numeric, NaN or infinite value), ``bvh-option`` (an unknown loader option),
 ``bvh-io`` (unreadable file).
@@ -533,7 +534,22 @@ def describe(path: str | Path, rig: Rig | None = None, **opts) -> str:
                      + ", ".join(f"{_CHANNELS[root.channels[c - root.first_channel]][1]} "
                                  f"{span[:, k].min():.4g}..{span[:, k].max():.4g}" for k, c in enumerate(cols)))
     lines.append(f"  units: scale=1 keeps file units; CMU files: scale={CMU_SCALE} gives metres, cm files: 0.01")
+    lines.append(_mirror_summary(build_rig(bvh)))
     return "\n".join(lines)
+
+
+def _mirror_summary(rig: Rig) -> str:
+    """One line on the mirror partners and the rest pose's symmetry (with the warning
+    `graphrt.mirror.check_rest_symmetry` gives when mirrored poses will be visibly off)."""
+    from ..mirror import check_rest_symmetry, rest_asymmetry
+    partner = rig.joint_mirror
+    pairs = sum(1 for i, p in enumerate(partner) if p > i)
+    centre = sum(1 for i, p in enumerate(partner) if p == i)
+    asym = rest_asymmetry(rig)
+    worst = int(np.argmax(asym)) if len(asym) else 0
+    text = (f"  mirror: {pairs} left/right pairs, {centre} unpaired (mirror onto themselves); rest asymmetry max "
+            f"{asym.max() if len(asym) else 0.0:.4g} ({rig.joints[worst].name if len(asym) else '-'})")
+    return "\n".join([text] + [f"  {d.format()}" for d in check_rest_symmetry(rig)])
 
 
 def _depth(bvh: BvhFile) -> int:
