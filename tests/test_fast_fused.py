@@ -182,6 +182,67 @@ def test_fused_on_a_real_clip(dtype):
     assert np.abs(np.linalg.norm(out.quats[(e > 0).any(axis=1)], axis=-1) - 1).max() < 1e-5
 
 
+@pytest.mark.parametrize("dtype", DTYPES)
+@pytest.mark.parametrize("partial", [False, True])
+def test_weighted_clips_into_a_combine_equals_weighted_then_combine(dtype, partial):
+    """With a `mask`, the kernel computes the mean on the mask's columns only (tables cut
+    by `mask_tables`) and combines it into rows `rows` of a larger result that holds the
+    base: the same values as the whole mean (rest pose on dead rows) copied in, or
+    dissolved in by `fast.blend.combine_part` where alpha > 0 — dead rows, alpha 0 and 1
+    and angle / scale columns included."""
+    from graphrt.runtime.layout import MaskIndices
+    rng = np.random.default_rng(21)
+    layout = mixed_layout()
+    width = layout.num_quats
+    groups = [QuatPack.build(quat_tracks(key_times(kind, k, rng), I.LINEAR, width, rng), dtype=dtype).groups[0]
+              for kind, k in (("uniform", 2), ("irregular", 5), ("uniform", 31))]
+    tables, rest = quats_only(groups, layout, rng, dtype)
+    mask = MaskIndices(np.array([1, 3, 4, 9, 10]), np.array([0, 2, 3]))      # linear, angle, scale; two slot runs
+    masked = FF.clip_tables(groups, dtype, [(r.astype(np.float64), []) for r in rest], slots=mask.quats)
+    batch, size = 90, 130
+    times = np.stack([probe_times(np.asarray(g.segments.times), rng, batch)[:batch] for g in groups])
+    e, used, heavy = random_coefficients(rng, batch, 3, dtype, live=2)
+    dead = ~(e > 0).any(axis=1)
+    delta, has_delta = no_delta(3, batch)
+    rows = np.sort(rng.choice(size, batch, replace=False)).astype(np.intp)
+    base = random_pose(layout, size, rng, dtype)
+    result = new_pose(layout, size, width, dtype)
+    result.floats[...], result.quats[...] = base.floats, base.quats
+    # The reference: the whole mean on the batch's rows, rest pose where dead …
+    whole = new_pose(layout, batch, width, dtype)
+    assert FF.weighted_clips(layout, tables, times, delta, has_delta, e, used, heavy, whole)
+    c = layout.constants(np.dtype(dtype))
+    whole.floats[dead], whole.quats[dead] = c["rest_floats"], c["rest_quats"].astype(dtype)
+    want = new_pose(layout, size, width, dtype)
+    want.floats[...], want.quats[...] = base.floats, base.quats
+    if partial:
+        # … dissolved in by alpha (0 off the batch's rows and on some of them, 1 on others)
+        alpha = np.zeros(size, dtype=dtype)
+        alpha[rows] = np.where(rng.random(batch) < 0.2, 0.0, np.where(rng.random(batch) < 0.2, 1.0,
+                                                                        rng.uniform(0, 1, batch)))
+        alpha[rows[dead][:3]] = 0.5                      # dead rows dissolve towards the rest pose
+        part = new_pose(layout, size, width, dtype)
+        part.floats[rows], part.quats[rows] = whole.floats, whole.quats
+        assert FB.combine_part(layout, want, part, mask.floats, mask.quats, alpha)
+    else:
+        # … or copied in
+        alpha = None
+        want.floats[rows[:, None], mask.floats] = whole.floats[:, mask.floats]
+        want.quats[rows[:, None], mask.quats] = whole.quats[:, mask.quats]
+    assert FF.weighted_clips(layout, masked, times, delta, has_delta, e, used, heavy, result, mask=mask,
+                             rows=rows, alpha=alpha, dead=dead)
+    np.testing.assert_array_equal(result.floats, want.floats)
+    np.testing.assert_array_equal(result.quats, want.quats)
+    assert (result.quats != base.quats).any(axis=(1, 2)).sum() >= batch // 2
+    # The mask's kernel declines what it does not cover: the whole tables, rows out of range.
+    assert not FF.weighted_clips(layout, tables, times, delta, has_delta, e, used, heavy, result, mask=mask,
+                                 rows=rows, alpha=alpha, dead=dead)
+    bad = rows.copy()
+    bad[-1] = size
+    assert not FF.weighted_clips(layout, masked, times, delta, has_delta, e, used, heavy, result, mask=mask,
+                                 rows=bad, alpha=alpha, dead=dead)
+
+
 def test_clip_tables_decline_what_the_kernel_does_not_cover():
     rng = np.random.default_rng(0)
     times = key_times("uniform", 6, rng)
