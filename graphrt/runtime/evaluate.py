@@ -104,6 +104,11 @@ def _evaluate_scope(st: RuntimeState, scope_id: int, rows: np.ndarray, dest: Pos
     scope = g.scopes[scope_id]
     ops = scope.ops
     n = rows.shape[0]
+    if n and len(ops) == 1 and isinstance(ops[0], PlayerOp):
+        # A scope that plays one clip (a state `{clip: …}`): the walk below would come to
+        # this call, after its passes (about 15 µs per scope).
+        pose, w = sample_player(st, ops[0].player, rows, dest)
+        return pose, w, dest is not None and pose.floats is dest.floats
     env = Env(st, rows, scope.machine)
     facts: list = [None] * len(ops)      # the op's factor values: scalars or (n,) arrays
     reads_in: list = [None] * len(ops)   # per input: where its coefficient is non-zero
@@ -797,8 +802,13 @@ def _evaluate_machine(st: RuntimeState, mid: int, rows: np.ndarray, dest: Pose |
     if n and not any_fade and (n == 1 or bool((cur == cur[0]).all())):
         states = cur[:1]                  # one state and no fade (always at N = 1): no sort
     else:
+        # The states current or fading out on some row, ascending (np.union1d's result;
+        # counting is a few µs cheaper than its sort).
         live_src = src >= 0
-        states = np.unique(cur) if not live_src.any() else np.union1d(cur, src[live_src])
+        present = np.bincount(cur, minlength=len(mach.states))
+        if live_src.any():
+            present += np.bincount(src[live_src], minlength=len(mach.states))
+        states = np.flatnonzero(present)
     if states.shape[0] == 1 and not any_fade:
         # Every row in one state, no fade: the body's pose is the machine's.
         out, w_out, owned = _evaluate_scope(st, mach.states[int(states[0])].body, rows, dest)
