@@ -96,6 +96,21 @@ def test_covers_flat_ground_without_walls_only():
     assert not FM.covers(M.MoverConfig(height_fn=lambda x, z: 0.1 * x))
 
 
+def test_a_kernel_is_built_only_for_what_it_covers_and_steps_a_dict_of_fields():
+    with pytest.raises(ValueError, match="flat ground without walls"):
+        FM.MoverKernel(M.MoverConfig(height_fn=lambda x, z: x))
+    cfg = M.MoverConfig(acceleration=2.0, max_turn_rate=0.5)
+    state = M.MoverState.initial(3, cfg)
+    fields = {f: getattr(state, f).copy() for f in FIELDS}
+    near, mats = np.empty(3, dtype=bool), np.empty((3, 4, 4))
+    speed, turn = np.array([1.0, 2.0, 0.0]), np.array([0.3, -2.0, 0.0])
+    FM.MoverKernel(cfg).step(fields, 1 / 30, speed, turn, None, None, near, mats)
+    ref, _ = M.step(cfg, state, 1 / 30, speed=speed, turn_rate=turn)
+    for f in FIELDS:
+        np.testing.assert_allclose(fields[f], getattr(ref, f), rtol=1e-15, atol=1e-15, err_msg=f)
+    assert fields["turn_rate"][1] == -0.5 and fields["speed"][1] == 2.0 / 30
+
+
 def _run(path, backend, count=30, frames=150, ground=None):
     crowd = graphrt.load(path, backend=backend).instantiate(count)
     if ground is not None:
@@ -114,7 +129,7 @@ def test_the_crowd_moves_alike_on_both_backends(tmp_path):
     path = measure.write_graph(tmp_path)
     fast, a = _run(path, "numba")
     ref, b = _run(path, "numpy")
-    assert fast._fast_mover() is FM and ref._fast_mover() is None
+    assert isinstance(fast._fast_mover(), FM.MoverKernel) and ref._fast_mover() is None
     for k, ((ma, sa), (mb, sb)) in enumerate(zip(a, b)):
         assert np.array_equal(sa, sb), k
         np.testing.assert_allclose(ma, mb, rtol=1e-12, atol=1e-12, err_msg=str(k))

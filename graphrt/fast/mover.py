@@ -2,12 +2,14 @@
 
 `graphrt.runtime.mover.step` is the reference: about 35 numpy calls per update, each on
 (B,) arrays, so at small B the mover costs tens of microseconds of Python and numpy
-dispatch (≈ 38 µs an update at B = 1) for a few hundred flops. `step_in_place` does the
+dispatch (≈ 38 µs an update at B = 1) for a few hundred flops. This kernel does the
 same arithmetic row by row in one call and also writes the (B, 4, 4) mover matrices.
 
 It covers movers on the document's flat ground without walls — the usual crowd — with
 speed limits, turn limits, root motion, launches and gravity; `covers(config)` says
 whether a config is one (a height function or walls: the numpy reference runs).
+`MoverKernel(config)` converts a config's constants once; `step_in_place` is the
+one-off form.
 
 Same operations in the same order as the reference, so every value is bit for bit the
 reference's except those that go through `sin`/`cos` (numba calls the C library's,
@@ -28,13 +30,15 @@ from ._math import JIT
 
 refresh_kernel_cache()      # before any kernel loads from numba's cache (see graphrt.fast)
 
-__all__ = ["covers", "step_in_place"]
+__all__ = ["covers", "MoverKernel", "step_in_place"]
 
 _INF = math.inf
+_EMPTY1 = np.zeros(0)
+_EMPTY2 = np.zeros((0, 6))
 
 
 def covers(config: MoverConfig) -> bool:
-    """True when `step_in_place` computes `config`'s movers: flat ground, no walls."""
+    """True when the kernel computes `config`'s movers: flat ground, no walls."""
     return config.height_fn is None and not config.has_walls
 
 
@@ -42,30 +46,44 @@ def _limit(value) -> float:
     return _INF if value is None else float(value)
 
 
+class MoverKernel:
+    """The compiled step for one mover config (`covers(config)`), its constants
+    converted once: an instance set builds one per config and calls `step` each update."""
+
+    __slots__ = ("constants",)
+
+    def __init__(self, config: MoverConfig):
+        if not covers(config):
+            raise ValueError("the compiled mover covers flat ground without walls only")
+        self.constants = (_limit(config.acceleration), _limit(config.deceleration), _limit(config.max_turn_rate),
+                          float(config.gravity), float(config.ground_height), float(config.near_ground))
+
+    def step(self, state: MoverState | dict, dt: float, speed: np.ndarray, turn_rate: np.ndarray | None,
+             root_delta: np.ndarray | None, launch: np.ndarray | None, near_ground: np.ndarray,
+             matrices: np.ndarray) -> int:
+        """`mover.step(config, state, dt, speed=…, turn_rate=…, root_delta=…, launch=…)`
+        written into `state`'s own arrays (a `MoverState`, or a dict of its fields: the
+        new state replaces the old one), the events' NEAR_GROUND flags into
+        `near_ground` (B,) and the mover matrices into `matrices` (B, 4, 4, float32 or
+        float64). No instance touches a wall here, so HIT_WALL never fires. Returns how
+        many instances send NEAR_GROUND.
+
+        `speed` (B,) target speeds; `turn_rate` (B,) float64 or None (0); `root_delta`
+        (B, 6) float64 or None; `launch` (B,) float64 (NaN: no launch) or None."""
+        f = state if isinstance(state, dict) else state.__dict__
+        return _step_kernel(float(dt), np.ascontiguousarray(speed, dtype=np.float64),
+                            _EMPTY1 if turn_rate is None else turn_rate, turn_rate is not None,
+                            _EMPTY2 if root_delta is None else root_delta, root_delta is not None,
+                            _EMPTY1 if launch is None else launch, launch is not None, *self.constants,
+                            f["position"], f["yaw"], f["vertical_velocity"], f["speed"], f["turn_rate"],
+                            f["grounded"], f["near_armed"], f["touching"], near_ground, matrices)
+
+
 def step_in_place(config: MoverConfig, state: MoverState, dt: float, speed: np.ndarray,
                   turn_rate: np.ndarray | None, root_delta: np.ndarray | None, launch: np.ndarray | None,
                   near_ground: np.ndarray, matrices: np.ndarray) -> int:
-    """`mover.step(config, state, dt, speed=…, turn_rate=…, root_delta=…, launch=…)`
-    written into `state`'s own arrays (the new state replaces the old one), the events'
-    NEAR_GROUND flags into `near_ground` (B,) and the mover matrices into `matrices`
-    (B, 4, 4, float32 or float64). No instance touches a wall here (`covers`), so
-    HIT_WALL never fires. Returns how many instances send NEAR_GROUND.
-
-    `speed` (B,) float64 target speeds; `turn_rate` (B,) float64 or None (0);
-    `root_delta` (B, 6) float64 or None; `launch` (B,) float64 (NaN: no launch) or None."""
-    empty1 = _EMPTY1
-    return _step_kernel(float(dt), np.ascontiguousarray(speed, dtype=np.float64),
-                        empty1 if turn_rate is None else turn_rate, turn_rate is not None,
-                        _EMPTY2 if root_delta is None else root_delta, root_delta is not None,
-                        empty1 if launch is None else launch, launch is not None,
-                        _limit(config.acceleration), _limit(config.deceleration), _limit(config.max_turn_rate),
-                        float(config.gravity), float(config.ground_height), float(config.near_ground),
-                        state.position, state.yaw, state.vertical_velocity, state.speed, state.turn_rate,
-                        state.grounded, state.near_armed, state.touching, near_ground, matrices)
-
-
-_EMPTY1 = np.zeros(0)
-_EMPTY2 = np.zeros((0, 6))
+    """`MoverKernel(config).step(state, …)` (see there), for one call."""
+    return MoverKernel(config).step(state, dt, speed, turn_rate, root_delta, launch, near_ground, matrices)
 
 
 @numba.njit(inline="always", **JIT)

@@ -89,7 +89,7 @@ class InstanceSet:
         self._launches = np.full(self.count, np.nan)
         self._launch_pending = False
         self._fast_mover_for: MoverConfig | None = None     # the config `_fast_mover` decided for
-        self._fast_mover_mod = None
+        self._fast_mover_kernel = None
         self._no_events: FrameEvents | None = None     # shared by frames without events (all arrays empty)
         self._callbacks: list[tuple[str, object, Callable]] = []
         self._vel_col = graph.layout.float_names.index("mover.velocity")
@@ -316,45 +316,45 @@ class InstanceSet:
         self._launch_pending = True
 
     def _fast_mover(self):
-        """`graphrt.fast.mover` when the compiled backend runs and it covers this set's
-        mover (flat ground, no walls), else None: decided once per mover config."""
+        """A `graphrt.fast.mover.MoverKernel` when the compiled backend runs and it covers
+        this set's mover (flat ground, no walls), else None: built once per mover config."""
         cfg = self._mover_cfg
         if self._fast_mover_for is not cfg:
-            self._fast_mover_for, self._fast_mover_mod = cfg, None
+            self._fast_mover_for, self._fast_mover_kernel = cfg, None
             if self._st.kernels is not None:
                 from ..fast import mover as fast_mover      # imports numba: only for that backend
                 if fast_mover.covers(cfg):
-                    self._fast_mover_mod = fast_mover
-        return self._fast_mover_mod
+                    self._fast_mover_kernel = fast_mover.MoverKernel(cfg)
+        return self._fast_mover_kernel
 
     def _move(self, pose: Pose, dt: float) -> np.ndarray:
         st = self._st
         g = self.graph
         if self._mover_cfg is None:
             return np.tile(np.eye(4, dtype=st.dtype), (self.count, 1, 1))
-        env = Env(st, st.all_idx)
         mv = g.mover
+        env = Env(st, st.all_idx) if mv.speed is not None or mv.turn_rate is not None else None
         speed = values(mv.speed, env, self.count) if mv.speed is not None else \
             pose.floats[:, self._vel_col].astype(np.float64, copy=False)     # read only
         turn = values(mv.turn_rate, env, self.count) if mv.turn_rate is not None else None
-        state = MoverState(*[st.mover[f] for f in _MOVER_FIELDS])
         launch = None
         if self._launch_pending:      # set by _launch (on_enter: launch) and restore()
             self._launch_pending = False
             if np.isfinite(self._launches).any():
                 launch = self._launches
         root = pose.floats[:, g.layout.mover_columns].astype(np.float64) if self._mover_cfg.root_motion else None
-        fast = self._fast_mover()
-        if fast is not None:
+        kernel = self._fast_mover()
+        if kernel is not None:
             # One compiled call instead of step's ~35 numpy calls and `matrices`; it
             # updates the state arrays in place (nothing else holds them: snapshots copy).
             out = np.empty((self.count, 4, 4), dtype=st.dtype)
             near = np.empty(self.count, dtype=bool)
-            if fast.step_in_place(self._mover_cfg, state, dt, speed, turn, root, launch, near, out):
+            if kernel.step(st.mover, dt, speed, turn, root, launch, near, out):
                 mach.add_broadcast(st, np.flatnonzero(near), 0.0, g.event_index["NEAR_GROUND"], MOVER)
             if launch is not None:
                 self._launches[:] = np.nan
             return out
+        state = MoverState(*[st.mover[f] for f in _MOVER_FIELDS])
         new, ev = mover_step(self._mover_cfg, state, dt, speed=speed, turn_rate=turn, root_delta=root,
                              launch=launch)
         if launch is not None:
