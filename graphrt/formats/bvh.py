@@ -24,10 +24,10 @@ Character Creator exports) take ``scale = 0.01``.
 
 Mirroring is model-space across the x = 0 plane (BVH joint frames are not mirror
 symmetric); `describe` reports the partners and warns when the rest pose is not
-symmetric (`graphrt.mirror.check_rest_symmetry`). Errors are `FormatError`s with the file and line: ``bvh-syntax`` (structure,
-unknown keyword or channel), ``bvh-count`` (channel or frame counts), ``bvh-number``
-(a non-numeric, NaN or infinite value), ``bvh-option`` (an unknown loader option),
-``bvh-io`` (unreadable file).
+symmetric (`graphrt.mirror.check_rest_symmetry`). Errors are `FormatError`s with the
+file and line: ``bvh-syntax`` (structure, unknown keyword or channel), ``bvh-count``
+(channel or frame counts), ``bvh-number`` (a non-numeric, NaN or infinite value),
+``bvh-option`` (an unknown loader option), ``bvh-io`` (unreadable file).
 """
 from __future__ import annotations
 
