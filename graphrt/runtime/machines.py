@@ -260,17 +260,23 @@ def when_transition(st: RuntimeState, mid: int, inst: np.ndarray, T: np.ndarray)
 
 
 def _when_transition_one(st: RuntimeState, mid: int, inst: np.ndarray, T: np.ndarray) -> np.ndarray:
-    """`when_transition` for one instance, walking its state's row of the table in
-    Python (the same candidates in the same order, each condition evaluated as
-    `_accept` evaluates it): a handful of numpy calls on (1,) arrays fewer."""
+    """`when_transition` for one instance (see `_when_one`)."""
+    return np.array([_when_one(st, mid, inst, T)], dtype=np.int64)
+
+
+def _when_one(st: RuntimeState, mid: int, inst: np.ndarray, T: np.ndarray) -> int:
+    """The transition one instance (inst, T: (1,) arrays) takes by its conditions, -1
+    none: its state's row of the table walked in Python (the same candidates in the
+    same order, each condition evaluated as `_accept` evaluates it) — a handful of
+    numpy calls on (1,) arrays fewer."""
     mach = st.graph.machines[mid]
     for t in mach.on_when[int(st.cur[mid, inst[0]])].tolist():
         if t < 0:
             break
         tr = mach.transitions[t]
         if tr.when is None or values(tr.when, Env(st, inst, mid, offset=T), 1)[0] != 0:
-            return np.array([t], dtype=np.int64)
-    return np.array([-1], dtype=np.int64)
+            return t
+    return -1
 
 
 def _accept(st, mid, cand, sel, inst, time, out) -> None:
@@ -294,7 +300,14 @@ def check_conditions(st: RuntimeState, mid: int, inst: np.ndarray, T: np.ndarray
     mach = st.graph.machines[mid]
     if not mach.has_when:
         return
-    tr = when_transition(st, mid, inst, T)
+    if inst.shape[0] == 1:
+        # One instance (always at N = 1): most updates nothing fires, decided in Python.
+        t = _when_one(st, mid, inst, T)
+        if t < 0:
+            return
+        tr = np.array([t], dtype=np.int64)
+    else:
+        tr = when_transition(st, mid, inst, T)
     fire_rows = tr >= 0
     if not np.count_nonzero(fire_rows):
         return
