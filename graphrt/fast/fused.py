@@ -320,7 +320,9 @@ def _combined_clips_kernel(c, times, delta, has_delta, mover, e, used, heavy, de
                     for s in range(g):
                         pq[q, 0, s] = rest_q[q, s]
         else:
-            # -- the part's row: `_weighted_clips_kernel`'s body, into scratch
+            # -- the part's row: `_weighted_clips_kernel`'s body, into scratch. A copy, not
+            # inline helpers shared by both kernels: with those, the whole-pose kernel ran
+            # 1.3-1.5x slower (numba 0.68; the same arithmetic, so not kept).
             _clip_floats(c, hk, times[hk, r], delta, has_delta, mover, r, h, fref[0])
             for j in range(m):
                 acc[j] = zero

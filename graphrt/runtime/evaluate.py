@@ -344,9 +344,10 @@ def _fused_inputs(st: RuntimeState, fb: _FusedBlend, r: np.ndarray) -> tuple[np.
     """For the K clips of a fused blend space on rows `r`: their source times (K, m) —
     `_clip_times` then `Clip.wrap_times`, element for element —, their players' weights
     (K, m) and root-motion deltas (K, m, 6)."""
-    t = st.p_time[fb.players[:, None], r]
+    span = _span(r)
+    t = _players_rows(st.p_time, fb.players, r, span)
     if fb.any_loop:
-        t = np.where(fb.loops[:, None], st.p_loops[fb.players[:, None], r] * fb.duration[:, None] + t, t)
+        t = np.where(fb.loops[:, None], _players_rows(st.p_loops, fb.players, r, span) * fb.duration[:, None] + t, t)
     t = fb.start[:, None] + t
     if fb.any_cycle:
         start, dur = fb.start[:, None], fb.end[:, None] - fb.start[:, None]
@@ -356,7 +357,7 @@ def _fused_inputs(st: RuntimeState, fb: _FusedBlend, r: np.ndarray) -> tuple[np.
                 wrapped = np.where(dur > 0.0, start + np.mod(t - start, np.where(dur > 0.0, dur, 1.0)), start)
             t = np.where(outside, wrapped, t)
     if fb.any_stop:
-        w = np.where(fb.stops[:, None], ~st.p_done[fb.players[:, None], r], True).astype(np.float64)
+        w = np.where(fb.stops[:, None], ~_players_rows(st.p_done, fb.players, r, span), True).astype(np.float64)
     else:
         w = np.ones(t.shape)             # players that never stop weigh 1 (`sample_player`)
     if not fb.any_delta:
@@ -368,6 +369,15 @@ def _fused_inputs(st: RuntimeState, fb: _FusedBlend, r: np.ndarray) -> tuple[np.
 
 
 _NO_DELTA = np.zeros((1, 1, 6))
+
+
+def _players_rows(a: np.ndarray, players: np.ndarray, r: np.ndarray, span) -> np.ndarray:
+    """``a[players[:, None], r]`` of a (players, instances) array: rows of the players,
+    then the instances' columns — a slice where `r` runs on (`span`). The same values;
+    the broadcast fancy index cost 47 µs for 9 × 1,000, this 2.5 (7 where r is not a run)."""
+    if isinstance(span, slice):
+        return a[players, span]
+    return a.take(players, axis=0).take(r, axis=1)
 
 
 class _FusedRows(NamedTuple):
