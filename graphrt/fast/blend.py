@@ -73,44 +73,17 @@ def _lerp_floats(af, bf, ra, rb, tt, lin, sca, period, inv_period, has_angle, of
 
 # Quaternion arrays reach the kernels as component planes ``q[c, r, s]`` (the (4, B, N)
 # view `_planes`): C-contiguous for component-major poses, so numba compiles unit-stride
-# loops for them. A slerp of a whole row runs in one loop over its slots — dot product,
-# weights (branch-free, vectorised: the expensive part), combination — into a scratch
-# row, then a copy into the output: the output is often an input (a dissolve into its b),
-# and LLVM vectorises a loop that writes an array it also reads only after a run-time
-# overlap check, which then fails, so writing the planes directly ran scalar (a lerp in
-# place was 26 % slower than into a fresh pose; three passes through scratch weights,
-# 11 % slower than this loop). A subset of slots (combine's mask) is gathered, so there
-# the weights get a pass of their own over gathered dot products, which vectorises.
+# loops for them. Each slerp runs in three passes over a row's slots — dot products,
+# weights (branch-free, vectorised: the expensive part), combination — through scratch
+# rows allocated once per call.
 
 @numba.njit(inline="always", **JIT)
-def _slerp_row(aq, bq, r, tt, oq, sq):
-    """``oq[:, r, :] = slerp(aq[:, r, :], bq[:, r, :], tt)``; `sq` a (4, N) scratch row.
-    `oq` may be `aq` or `bq`."""
-    n = sq.shape[1]
-    for s in range(n):
-        a0, a1, a2, a3 = aq[0, r, s], aq[1, r, s], aq[2, r, s], aq[3, r, s]
-        b0, b1, b2, b3 = bq[0, r, s], bq[1, r, s], bq[2, r, s], bq[3, r, s]
-        d = a0 * b0
-        d += a1 * b1
-        d += a2 * b2
-        d += a3 * b3
-        w0, w1 = slerp_weights(d, tt)
-        sq[0, s] = w0 * a0 + w1 * b0
-        sq[1, s] = w0 * a1 + w1 * b1
-        sq[2, s] = w0 * a2 + w1 * b2
-        sq[3, s] = w0 * a3 + w1 * b3
-    for c in range(4):
-        for s in range(n):
-            oq[c, r, s] = sq[c, s]
-
-
-@numba.njit(inline="always", **JIT)
-def _slerp_slots(aq, bq, r, slots, tt, oq, dots, w0s, w1s):
-    """`_slerp_row` for the slots `slots` (an index array) only, in three passes: dot
-    products, weights, combination (`oq` may be `aq` or `bq`)."""
-    n = slots.shape[0]
+def _slerp_row(aq, bq, r, slots, tt, oq, dots, w0s, w1s):
+    """``oq[:, r, s] = slerp(aq[:, r, s], bq[:, r, s], tt)`` for the slots `slots` (an
+    index array, or None for all). `oq` may be `aq` or `bq`."""
+    n = dots.shape[0] if slots is None else slots.shape[0]
     for i in range(n):
-        s = slots[i]
+        s = i if slots is None else slots[i]
         d = aq[0, r, s] * bq[0, r, s]
         d += aq[1, r, s] * bq[1, r, s]
         d += aq[2, r, s] * bq[2, r, s]
@@ -122,18 +95,21 @@ def _slerp_slots(aq, bq, r, slots, tt, oq, dots, w0s, w1s):
         w1s[i] = w1
     for c in range(4):
         for i in range(n):
-            s = slots[i]
+            s = i if slots is None else slots[i]
             oq[c, r, s] = w0s[i] * aq[c, r, s] + w1s[i] * bq[c, r, s]
 
 
 @numba.njit(**JIT)
 def _lerp_kernel(af, bf, aq, bq, t, lin, sca, period, inv_period, has_angle, of, oq):
     rows = af.shape[0]
-    sq = np.empty((4, aq.shape[2]), dtype=oq.dtype)
+    n = aq.shape[2]
+    dots = np.empty(n, dtype=oq.dtype)
+    w0s = np.empty(n, dtype=oq.dtype)
+    w1s = np.empty(n, dtype=oq.dtype)
     for r in range(rows):
         tt = t[r]
         _lerp_floats(af, bf, r, r, tt, lin, sca, period, inv_period, has_angle, of, r)
-        _slerp_row(aq, bq, r, tt, oq, sq)
+        _slerp_row(aq, bq, r, None, tt, oq, dots, w0s, w1s)
 
 
 @numba.njit(inline="always", **JIT)
@@ -334,7 +310,7 @@ def _combine_kernel(rf, pf, rq, pq, lin, sca, qc, alpha, period, inv_period, has
         if not a > zero:
             continue
         _lerp_floats(rf, pf, r, r, a, lin, sca, period, inv_period, has_angle, rf, r)
-        _slerp_slots(rq, pq, r, qc, a, rq, dots, w0s, w1s)
+        _slerp_row(rq, pq, r, qc, a, rq, dots, w0s, w1s)
 
 
 # The weight rule of the K-input nodes (`blend.normalize_coefficients`), bit for bit: the
