@@ -645,7 +645,7 @@ def _format_of(filename: str | None, forced: DocumentFormat | None) -> DocumentF
 def _too_large(filename: str | None, size: int, limits: Limits) -> ReadResult:
     return _failed(filename, "too-large", f"the document is {size:,} bytes; the limit is "
                                           f"{limits.max_bytes:,}",
-                   hint="split it into several documents, or pass larger Limits")
+                   hint="split it into several documents, or raise the max_bytes limit")
 
 
 def _failed(filename: str | None, code: str, message: str, hint: str | None = None) -> ReadResult:
