@@ -411,6 +411,14 @@ def _variant(crowd_path: Path, name: str) -> Path:
                           f"aim_{i}_p: {{type: clip, clip: aim_{i}, end: stop, rate: 2.5}}")
     elif name == "shared":              # a player read twice: that blend space is not fused
         d = d.replace("- {at: [1, 1], input: aim_22_p}", "- {at: [1, 1], input: aim_00_p}")
+    elif name == "aim_read_twice":      # the grid read by its combine and by a dissolve
+        d = d.replace("output: aimed\n", "  mixed: {type: dissolve, a: aimed, b: aim, t: 0.5}\noutput: mixed\n")
+    elif name == "two_masks":           # the grid in two combines, masks of equal size
+        d = d.replace("    upper: ['spine_02/**']\n",
+                      "    upper: ['spine_02/**']\n    lefty: ['hand_l/**']\n    righty: ['hand_r/**']\n")
+        d = d.replace("    parts: [{input: aim, mask: upper}]\noutput: aimed\n",
+                      "    parts: [{input: aim, mask: lefty}]\n  aimed2:\n    type: combine\n    base: aimed\n"
+                      "    parts: [{input: aim, mask: righty}]\noutput: aimed2\n")
     path = crowd_path.parent / f"variant_{name}.yaml"
     path.write_text(d)
     return path
@@ -453,7 +461,11 @@ def _numba_frames(path, dtype, fused: bool, monkeypatch, n: int = 64, frames: in
     return out, sum(len(p.blends) for p in plans if p)
 
 
-VARIANTS = ["stop_hold", "aim_stop", "cuts", "aim_weight", "aim_half", "aim_weight_stop", "shared"]
+VARIANTS = ["stop_hold", "aim_stop", "cuts", "aim_weight", "aim_half", "aim_weight_stop", "shared",
+            "aim_read_twice", "two_masks"]
+NOT_DIRECT = ("shared", "aim_read_twice", "two_masks")
+"""Variants whose aim grid is not combined straight into a base: a shared player (the grid
+is not fused), or a grid that something besides its one combine reads."""
 
 
 @pytest.mark.parametrize("name", VARIANTS)
@@ -469,8 +481,8 @@ def test_fused_runs_equal_per_op_runs(crowd_path, monkeypatch, name, dtype):
     fused, n_fused = _numba_frames(path, dtype, True, monkeypatch, calls=calls)
     per_op, n_none = _numba_frames(path, dtype, False, monkeypatch)
     assert n_none == 0 and n_fused == (1 if name == "shared" else 2)
-    if name == "shared":
-        assert not calls                           # not fused: combined from its pose
+    if name in NOT_DIRECT:
+        assert not calls                           # combined from the grid's own pose
     else:
         assert len(calls) == 120                   # the grid combined itself every frame
         partial = name in ("aim_weight", "aim_half", "aim_weight_stop")
@@ -493,3 +505,21 @@ def test_a_declining_combine_kernel_gives_the_same_frames(crowd_path, monkeypatc
     for k, ((f0, q0), (f1, q1)) in enumerate(zip(direct, declined)):
         np.testing.assert_array_equal(f1, f0, err_msg=f"frame {k}")
         np.testing.assert_array_equal(q1, q0, err_msg=f"frame {k}")
+
+
+@pytest.mark.parametrize("dtype", DTYPES)
+def test_a_grid_that_is_the_output_is_not_combined_straight_into_an_unread_combine(crowd_path, monkeypatch, dtype):
+    """`output: aim` leaves the combine `aimed` unread; without pruning it still runs, and
+    the grid — read by the combine and as the output — must build its own pose."""
+    from graphrt.bench.reference import reference_document
+    path = crowd_path.parent / "variant_output_is_part.yaml"
+    path.write_text(reference_document().replace("output: aimed\n", "output: aim\n"))
+    frames = {}
+    for be in ("numpy", "numba"):
+        crowd = graphrt.load(path, dtype=np.dtype(dtype), backend=be).instantiate(4, prune=False)
+        crowd.set("aim_x", np.array([-1.0, -0.3, 0.4, 1.0]))
+        crowd.set("aim_y", np.array([0.5, -0.8, 0.0, 0.9]))
+        frames[be] = [np.array(crowd.update(1 / 60).pose.quats) for _ in range(5)]
+    tol = 1e-12 if np.dtype(dtype) == np.float64 else 4e-6
+    for a, b in zip(frames["numpy"], frames["numba"]):
+        np.testing.assert_allclose(b, a, rtol=0, atol=tol)

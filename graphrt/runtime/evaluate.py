@@ -297,8 +297,10 @@ def _fusion_plan(st: RuntimeState, scope_id: int) -> _Fusion | None:
         if blends:
             combines = {}
             for c, op in enumerate(ops):
+                # Only a blend space this combine alone reads (`reads` counts the scope's
+                # output too): its pose is never built, and its tables are cut to this mask.
                 if (op.kind == "combine" and op.has_base and len(op.inputs) == 2 and op.inputs[1] in blends
-                        and op.inputs[0] != op.inputs[1]):
+                        and reads[op.inputs[1]] == 1 and op.inputs[0] != op.inputs[1]):
                     masked = _fused_blend(st, [ops[j].player for j in ops[op.inputs[1]].inputs], op.masks[0].quats)
                     if masked is not None:
                         combines[op.inputs[1]] = (c, masked.tables)
@@ -457,7 +459,7 @@ def _combine_fused(st: RuntimeState, scope_id: int, op, n: int, poses, weights, 
     """A `combine` (on all of its scope's rows) of a base and one part, a fused blend
     space whose weight rules ran (`plan`) but not its kernel: `blend.combine` with the
     part as a `direct` writer, so the kernel computes only the mask's slots, straight
-    into the combine's result (`fast.fused.CombineInto`: 50 of the crowd's 64 slots,
+    into the combine's result (`fast.fused.weighted_clips` with `mask=`: 50 of the crowd's 64 slots,
     and no copy of them into the base). Results are bit for bit those of evaluating the
     blend space and combining its pose; a kernel that declines gives that pose."""
     layout = st.graph.layout
