@@ -450,3 +450,26 @@ def test_check_rest_symmetry_quiet_on_cmu_and_names_unpaired_joints():
     rig = graphrt.load_rig(shared_file("gltf/RiggedFigure.gltf"))                # joints named nodeN
     (warning,) = check_rest_symmetry(rig)
     assert "no partner by name" in warning.hint and "overrides" in warning.hint
+
+
+def test_rest_symmetry_of_a_small_rig_and_of_one_with_a_longer_shin():
+    """`rest_asymmetry` is zero on a rig symmetric at rest and `check_rest_symmetry` stays
+    quiet; lengthen one shin and both knees are off by the difference, and the warning
+    names a knee and the hip below which the asymmetry starts (no shared data needed)."""
+    import dataclasses
+    from graphrt.mirror import check_rest_symmetry, rest_asymmetry
+    rig = cse169_rig()
+    assert np.allclose(rest_asymmetry(rig), 0.0, atol=1e-12)
+    assert check_rest_symmetry(rig) == []
+    joints = list(rig.joints)
+    k = [j.name for j in joints].index("knee_r")
+    joints[k] = dataclasses.replace(joints[k], offset=(-0.1, -0.9, 0.05))
+    longer = dataclasses.replace(rig, joints=tuple(joints))
+    asym = rest_asymmetry(longer)
+    names = [j.name for j in longer.joints]
+    assert asym[names.index("knee_l")] == pytest.approx(0.4) and asym[names.index("knee_r")] == pytest.approx(0.4)
+    assert np.allclose(np.delete(asym, [names.index("knee_l"), names.index("knee_r")]), 0.0, atol=1e-12)
+    (warning,) = check_rest_symmetry(longer)
+    assert warning.code == "mirror-rest-asymmetric"
+    assert "'knee_" in warning.message and "below 'hip_" in warning.message, warning.message
+    assert check_rest_symmetry(longer, tolerance=0.5) == []     # within a looser tolerance

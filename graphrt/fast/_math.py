@@ -15,9 +15,14 @@ per slerp or power, the costliest instructions in these loops). Helpers are inli
 (``inline="always"``, or small jitted functions LLVM inlines) and branch-free
 (conditional expressions become selects), so the loops calling them have no libm call
 and LLVM vectorises them — numpy's own arccos/tan are SIMD, and the first version with
-scalar libm calls was 2.5× slower than numpy. They agree with numpy to ~5e-16
-(float64). In float32 (`single`) the polynomials are shorter, their truncation below
-float32's rounding (≤ 1.3e-7 against libm, as the full ones).
+scalar libm calls was 2.5× slower than numpy. Measured against exact values: sines and
+cosines within 4.4e-16, slerp weights within 1e-15, powers within 6e-16 (float64) —
+about 1.6× the error of the earlier Taylor/asin forms, far inside the backend's
+tolerances. In float32 (`single`) the polynomials are shorter: ≤ 1.8e-7 for sin/cos and
+angles, ≤ 4.6e-7 for slerp weights. Domains: `atan2_inv` forms one product of its
+arguments before its reciprocal, so |x|, |y| must stay below about 1e100 (float64) /
+1e12 (float32) — unit quaternions are far inside; `sincos`'s float32 range reduction is
+accurate for |x| ≲ 50 (the runtime reaches more only with add_scale factors ≳ 25).
 
 numba's on-disk cache keys a kernel on its own source file only, so a change here would
 leave kernels with stale inlined helpers: importing this module first calls

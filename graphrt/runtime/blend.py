@@ -664,7 +664,7 @@ class CombinePart:
     part's pose when it cannot, and that pose is combined as usual. The weight rules stay
     here (`direct` is called only when some α > 0 and the mask is not empty): a blend
     space of clips computes just the mask's slots into the base this way
-    (`graphrt.fast.fused.CombineInto`)."""
+    (`graphrt.fast.fused.weighted_clips` with `mask=`, from `runtime.evaluate._combine_fused`)."""
 
     __slots__ = ("pose", "input_weight", "mask", "weight", "direct")
 
