@@ -525,9 +525,10 @@ def check_rest_symmetry(rig: Rig, tolerance: float = 0.05) -> list[Diagnostic]:
                 f"{', …' if len(unpaired) > 4 else ''}): pair them with "
                 "with_mirror_tables(rig, overrides={...}), or check rig.mirror_plane")
     else:
-        hint = ("if the all-zero pose is not the rig's bind pose (the bind orientation is in the "
-                "rotation channels), set those channels' rest values to the bind values; "
-                "docs/poses-rigs-clips.md, 'The limit'")
+        where = names[origin] if origin >= 0 else names[start]
+        hint = (f"the rotation channels of {where!r} and below may hold the bind orientation, "
+                "so that the all-zero pose is not the bind pose: set their rest values to the "
+                "bind values (docs/poses-rigs-clips.md, 'The limit')")
     return [Diagnostic(
         "mirror-rest-asymmetric",
         f"rest pose is not mirror-symmetric across the {rig.mirror_plane} = 0 plane: "

@@ -425,7 +425,7 @@ def test_iclone_rig_pairs_every_side_joint_and_its_error_is_the_face_rest_pose()
     (warning,) = check_rest_symmetry(rig)
     assert warning.code == "mirror-rest-asymmetric" and warning.severity.value == "warning"
     assert "'CC_Base_R_Eye'" in warning.message and "below 'CC_Base_FacialBone'" in warning.message
-    assert "bind" in warning.hint
+    assert "'CC_Base_FacialBone' and below" in warning.hint and "bind values" in warning.hint
 
 
 def test_iclone_face_on_its_bind_pose_mirrors_like_the_body():
