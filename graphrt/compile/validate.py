@@ -30,7 +30,7 @@ import difflib
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Iterable, Sequence
+from typing import Any, Callable, Iterable, Sequence
 
 import networkx as nx
 
@@ -166,14 +166,14 @@ def _validate(read: ReadResult, roots: AssetRoots, load_assets: bool, cache: Ass
 class _FileMarks:
     """The file's marks, looked up by paths of a salvaged (partial) document."""
 
-    def __init__(self, marks: Any, to_file):
+    def __init__(self, marks: Any, to_file: Callable[[tuple], tuple]):
         self._marks = marks
         self._to_file = to_file
 
-    def locate(self, path: tuple, *, key: bool = False):
+    def locate(self, path: tuple, *, key: bool = False) -> Any:
         return self._marks.locate(self._to_file(path), key=key)
 
-    def within(self, path: tuple, offset: int):
+    def within(self, path: tuple, offset: int) -> Any:
         return self._marks.within(self._to_file(path), offset)
 
 

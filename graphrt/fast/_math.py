@@ -156,7 +156,6 @@ def _sin_cos_typed(x):
     return lambda x: _sin_cos64(x)
 
 
-
 @numba.njit(inline="always", **JIT)
 def sincos_half_pi(x):
     """``(sin x, cos x)`` for |x| ≤ π/2 in x's float type (`_sin_cos`, callable from

@@ -13,6 +13,7 @@ machines), see `graphrt.runtime.machines.enter_state`.
 """
 from __future__ import annotations
 
+import importlib
 from dataclasses import dataclass
 
 import numpy as np
@@ -213,7 +214,7 @@ def _advance_block(st: RuntimeState, block: LoopBlock, rows: np.ndarray, start: 
     block's constant rates or at `rates` (k, n)."""
     if st.kernels is not None:
         # The compiled backend: one call instead of ~12 numpy calls, the same bits.
-        _fast_players().advance_block(st.p_time, st.p_loops, st.p_rate, st.p_at, block.ids, rows, start,
+        _fast("players").advance_block(st.p_time, st.p_loops, st.p_rate, st.p_at, block.ids, rows, start,
                                     block.rates if rates is None else rates, block.durations, block.inverse,
                                     st.dt)
         return
@@ -237,15 +238,16 @@ def _advance_block(st: RuntimeState, block: LoopBlock, rows: np.ndarray, start: 
     st.p_at[key] = st.dt
 
 
-_FAST_PLAYERS: list = []
+_FAST: dict = {}
 
 
-def _fast_players():
-    """`graphrt.fast.players`, imported on first use (it imports numba)."""
-    if not _FAST_PLAYERS:
-        from ..fast import players as fast_players
-        _FAST_PLAYERS.append(fast_players)
-    return _FAST_PLAYERS[0]
+def _fast(name: str):
+    """The module `graphrt.fast.<name>`, imported on first use (it imports numba, which
+    only the compiled backend needs); a dict lookup afterwards, on the per-frame path."""
+    module = _FAST.get(name)
+    if module is None:
+        module = _FAST[name] = importlib.import_module(f"graphrt.fast.{name}")
+    return module
 
 
 def advance_machine(st: RuntimeState, mid: int, rows: np.ndarray, start: np.ndarray,
@@ -306,7 +308,7 @@ def _advance_player(st: RuntimeState, pid: int, rows: np.ndarray, start: np.ndar
         # The compiled backend, for a player that holds, stops or sends an event at its
         # end (no markers, no root motion): one call instead of ~25, the same bits.
         offset = np.empty(rows.shape[0])
-        if _fast_players().advance_clamped(st.p_time, st.p_done, st.p_rate, st.p_at, pid, rows, start, rate,
+        if _fast("players").advance_clamped(st.p_time, st.p_done, st.p_rate, st.p_at, pid, rows, start, rate,
                                            st.dt, clip.duration, p.end == "stop", offset) and p.end == "event":
             r = np.flatnonzero(~np.isnan(offset))
             st.log.add(rows[r], start[r] + offset[r], p.end_event, scope=p.scope, kind=PLAYER,
@@ -443,22 +445,13 @@ def blendspace_weights(op: BlendspaceOp, env: Env, n: int) -> np.ndarray:
         # (≈ 14 / 28 µs of numpy for a line / a 3 × 3 grid at 100 rows).
         tables = space.__dict__.get("_fast_tables")
         if tables is None:
-            tables = _fast_blendspace().grid_tables(space)
+            tables = _fast("blendspace").grid_tables(space)
             object.__setattr__(space, "_fast_tables", tables)      # built once per space
-        return _fast_blendspace().grid_weights(tables, coords)
+        return _fast("blendspace").grid_weights(tables, coords)
     return space.weights(coords)
 
 
 _GRID_KINDS = (BlendspaceKind.LINE, BlendspaceKind.GRID2, BlendspaceKind.GRID3)
-_FAST_BLENDSPACE: list = []
-
-
-def _fast_blendspace():
-    """`graphrt.fast.blendspace`, imported on first use (it imports numba)."""
-    if not _FAST_BLENDSPACE:
-        from ..fast import blendspace as fast_blendspace
-        _FAST_BLENDSPACE.append(fast_blendspace)
-    return _FAST_BLENDSPACE[0]
 
 
 def reset_players(st: RuntimeState, scope_id: int, rows: np.ndarray, offset: np.ndarray,

@@ -247,7 +247,7 @@ def when_transition(st: RuntimeState, mid: int, inst: np.ndarray, T: np.ndarray)
     mach = st.graph.machines[mid]
     table = mach.on_when
     if inst.shape[0] == 1:
-        return _when_transition_one(st, mid, inst, T)
+        return np.array([_when_one(st, mid, inst, T)], dtype=np.int64)
     cur = st.cur[mid, inst]
     out = np.full(inst.shape[0], -1, dtype=np.int64)
     for rank in range(table.shape[1]):
@@ -257,11 +257,6 @@ def when_transition(st: RuntimeState, mid: int, inst: np.ndarray, T: np.ndarray)
             break
         _accept(st, mid, cand, sel, inst, T, out)
     return out
-
-
-def _when_transition_one(st: RuntimeState, mid: int, inst: np.ndarray, T: np.ndarray) -> np.ndarray:
-    """`when_transition` for one instance (see `_when_one`)."""
-    return np.array([_when_one(st, mid, inst, T)], dtype=np.int64)
 
 
 def _when_one(st: RuntimeState, mid: int, inst: np.ndarray, T: np.ndarray) -> int:
