@@ -122,3 +122,20 @@ def test_root_chunks_give_identical_frames(graph, monkeypatch):
     assert len(set(s0)) > 1
     assert np.array_equal(f0, f1) and np.array_equal(q0, q1) and np.array_equal(m0, m1)
     assert list(s0) == list(s1)
+
+
+def test_scaling_summary_recovers_fixed_and_per_character_cost():
+    """Rows made from cost = 700 µs per update + 3.5 µs per character: the fit gives both
+    back, the spread is the largest over the smallest µs per character, and counts below
+    100, naive rows and groups with one count are left out."""
+    from graphrt.bench.suite import scaling_summary
+
+    def row(n, backend="numba", mode="graphrt", dtype="float64"):
+        return {"mode": mode, "backend": backend, "dtype": dtype, "count": n,
+                "us_per_char_frame": 3.5 + 700.0 / n}
+
+    rows = [row(1), row(100), row(1000), row(10000), row(100, mode="naive"), row(1000, backend="numpy")]
+    (sc,) = scaling_summary(rows)
+    assert (sc["backend"], sc["dtype"], sc["counts"]) == ("numba", "float64", [100, 1000, 10000])
+    assert abs(sc["fixed_us_per_update"] - 700.0) < 1e-6 and abs(sc["us_per_char"] - 3.5) < 1e-9
+    assert abs(sc["spread"] - (3.5 + 7.0) / (3.5 + 0.07)) < 1e-12

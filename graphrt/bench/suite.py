@@ -112,12 +112,13 @@ def run_benchmark(config: BenchConfig, progress: Callable[[str], None] | None = 
                 if naive_row is not None:
                     rows.append(naive_row.as_dict())
     _numpy_ratios(rows)
+    scaling = scaling_summary(rows)
     machine = machine_info()
     machine["allocator_tuned"] = tuned
     if "numba" in config.backends:
         import numba
         machine["numba"] = numba.__version__
-    return {"rows": rows, "load": load, "machine": machine, "config": asdict(config)}
+    return {"rows": rows, "scaling": scaling, "load": load, "machine": machine, "config": asdict(config)}
 
 
 def _numpy_ratios(rows: list[dict]) -> None:
@@ -127,6 +128,36 @@ def _numpy_ratios(rows: list[dict]) -> None:
     for r in rows:
         base = ref.get((r["mode"], r["count"], r["dtype"]))
         r["numpy_ratio"] = None if base is None or r["backend"] == "numpy" else base / r["us_per_char_frame"]
+
+
+SCALING_FROM = 100
+"""The linearity target counts from this N (issue 6: "linear from 100 to 100,000")."""
+
+
+def scaling_summary(rows: list[dict], start: int = SCALING_FROM) -> list[dict]:
+    """How the batched cost grows with N, per backend and dtype, over the rows with
+    N ≥ `start`: ``spread`` (the largest µs per character-frame over the smallest: 1.2
+    means "linear within 20 %"), and a least-squares fit of µs per character-frame
+    against 1/N — cost per update = ``fixed_us_per_update`` + N · ``us_per_char`` — which
+    says how much of a small crowd's frame is the fixed per-update cost (the schedule
+    walk and the calls whatever N) rather than work per character. Groups with fewer
+    than two such counts are left out."""
+    groups: dict[tuple[str, str], list[tuple[int, float]]] = {}
+    for r in rows:
+        if r["mode"] == "graphrt" and r["count"] >= start:
+            groups.setdefault((r.get("backend", "numpy"), r["dtype"]), []).append(
+                (r["count"], r["us_per_char_frame"]))
+    out = []
+    for (backend, dtype), pts in groups.items():
+        if len({n for n, _ in pts}) < 2:
+            continue
+        inv_n = np.array([1.0 / n for n, _ in pts])
+        per_char = np.array([u for _, u in pts])
+        fixed, slope = np.polyfit(inv_n, per_char, 1)      # µs/char = slope + fixed / N
+        out.append({"backend": backend, "dtype": dtype, "counts": sorted(n for n, _ in pts),
+                    "spread": float(per_char.max() / per_char.min()),
+                    "fixed_us_per_update": float(fixed), "us_per_char": float(slope)})
+    return out
 
 
 def per_instance_naive(graph) -> float:
@@ -157,6 +188,10 @@ def format_table(result: dict) -> str:
     widths = [max(len(h), *(len(l[i]) for l in lines)) if lines else len(h) for i, h in enumerate(head)]
     out = ["  ".join(h.rjust(w) if i else h.ljust(w) for i, (h, w) in enumerate(zip(head, widths)))]
     out += ["  ".join(c.rjust(w) if i else c.ljust(w) for i, (c, w) in enumerate(zip(l, widths))) for l in lines]
+    for sc in result.get("scaling", []):
+        out.append(f"scaling {sc['backend']} {sc['dtype']}, N = {sc['counts'][0]:,} … {sc['counts'][-1]:,}: "
+                   f"largest ÷ smallest µs/char-frame {sc['spread']:.2f}; fit: "
+                   f"{sc['fixed_us_per_update']:.0f} µs per update + {sc['us_per_char']:.2f} µs per character")
     load = result.get("load")
     if load:
         out.append(f"load + compile of the reference graph: {load['first_ms']:.0f} ms first, "
