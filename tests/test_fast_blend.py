@@ -314,6 +314,48 @@ def test_additive_matches_reference(layout, dtype, memory, alias, factor):
     assert_pose_close(out, want, dtype)
 
 
+@pytest.mark.parametrize("dtype", DTYPES)
+@pytest.mark.parametrize("factor", ["none", "random"])
+def test_additive_into_rows_equals_additive_then_scatter(dtype, factor):
+    """`rows=` / `split=` / `second=` (a state body written straight into its machine's
+    result and fade sources): row r lands in row rows[r] of `out` (r < split) or of
+    `second`, bit for bit the plain call's row r; other rows are left alone. Rows out of
+    range, a wrong index dtype or a target of other slots decline without writing."""
+    layout = mixed_layout()
+    rng = np.random.default_rng(11)
+    batch = 12
+    base = random_pose(layout, batch, rng, dtype, "component-major")
+    delta = random_pose(layout, batch, rng, dtype, "component-major")
+    f = None if factor == "none" else rng.uniform(-1.5, 1.5, batch).astype(dtype)
+    plain = buffer(layout, batch, dtype, "component-major")
+    assert F.additive(layout, base, delta, f, plain)
+    out, second = buffer(layout, 20, dtype, "component-major"), buffer(layout, 5, dtype, "component-major")
+    out.floats[...], out.quats[...] = 7.0, 7.0
+    second.floats[...], second.quats[...] = 9.0, 9.0
+    split = 8
+    rows = np.concatenate((rng.permutation(20)[:split], rng.permutation(5)[: batch - split])).astype(np.intp)
+    assert F.additive(layout, base, delta, f, out, rows=rows, split=split, second=second)
+    np.testing.assert_array_equal(out.floats[rows[:split]], plain.floats[:split])
+    np.testing.assert_array_equal(out.quats[rows[:split]], plain.quats[:split])
+    np.testing.assert_array_equal(second.floats[rows[split:]], plain.floats[split:])
+    np.testing.assert_array_equal(second.quats[rows[split:]], plain.quats[split:])
+    untouched = np.setdiff1d(np.arange(20), rows[:split])
+    assert (out.floats[untouched] == 7.0).all() and (out.quats[untouched] == 7.0).all()
+    assert (second.floats[np.setdiff1d(np.arange(5), rows[split:])] == 9.0).all()
+    # one target (split = B, no second): the same as a scatter into `out`
+    whole = buffer(layout, 20, dtype, "component-major")
+    at = rng.permutation(20)[:batch].astype(np.intp)
+    assert F.additive(layout, base, delta, f, whole, rows=at)
+    np.testing.assert_array_equal(whole.quats[at], plain.quats)
+    np.testing.assert_array_equal(whole.floats[at], plain.floats)
+    for bad in (np.where(np.arange(batch) == 3, 20, at), at.astype(np.int32), at[:-1]):
+        before = whole.quats.copy()
+        assert not F.additive(layout, base, delta, f, whole, rows=bad)
+        np.testing.assert_array_equal(whole.quats, before)
+    narrow = Pose(whole.floats, whole.quats[:, :-1])
+    assert not F.additive(layout, base, delta, f, narrow, rows=at)
+
+
 # -- weighted -----------------------------------------------------------------------------
 
 def weighted_case(layout, kk: int, dtype, memory: str, seed: int):

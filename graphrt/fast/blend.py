@@ -113,58 +113,72 @@ def _lerp_kernel(af, bf, aq, bq, t, lin, sca, period, inv_period, has_angle, of,
 
 
 @numba.njit(inline="always", **JIT)
-def _qmul_row(bq, pq, pr, r, oq, n):
-    """``oq[:, r, s] = bq[:, r, s] ⊗ pq[:, pr, s]`` for every slot s (inputs read first)."""
+def _qmul_row(bq, br, pq, pr, oq, ro, n):
+    """``oq[:, ro, s] = bq[:, br, s] ⊗ pq[:, pr, s]`` for every slot s (inputs read first)."""
     for s in range(n):
-        w, x, y, z = qmul(bq[0, r, s], bq[1, r, s], bq[2, r, s], bq[3, r, s],
+        w, x, y, z = qmul(bq[0, br, s], bq[1, br, s], bq[2, br, s], bq[3, br, s],
                           pq[0, pr, s], pq[1, pr, s], pq[2, pr, s], pq[3, pr, s])
-        oq[0, r, s] = w
-        oq[1, r, s] = x
-        oq[2, r, s] = y
-        oq[3, r, s] = z
+        oq[0, ro, s] = w
+        oq[1, ro, s] = x
+        oq[2, ro, s] = y
+        oq[3, ro, s] = z
+
+
+@numba.njit(inline="always", **JIT)
+def _additive_row(bf, df, bq, dq, f, r, lin, sca, of, oq, ro, powed):
+    """Row `ro` of `of`/`oq` = row `r` of base ⊕ f·delta. With a factor, the row's
+    ``delta^f`` goes to the scratch row `powed` first (the branch-free, vectorised
+    pass), then ``base ⊗`` it."""
+    n = bq.shape[2]
+    if f is None:
+        for i in range(lin.shape[0]):
+            j = lin[i]
+            of[ro, j] = bf[r, j] + df[r, j]
+        for i in range(sca.shape[0]):
+            j = sca[i]
+            of[ro, j] = bf[r, j] * df[r, j]
+        _qmul_row(bq, r, dq, r, oq, ro, n)
+    else:
+        fr = f[r]
+        for i in range(lin.shape[0]):
+            j = lin[i]
+            of[ro, j] = bf[r, j] + df[r, j] * fr
+        for i in range(sca.shape[0]):
+            j = sca[i]
+            dv = df[r, j]
+            # |d|^f·sign d; d = 1 (an unscaled delta) gives the base exactly without pow
+            of[ro, j] = bf[r, j] if dv == 1.0 else bf[r, j] * (np.power(abs(dv), fr) * sign(dv))
+        if abs(fr) <= 1.0:          # the usual factor: the cheaper sines (`qpow_within_one`)
+            for s in range(n):
+                pw, px, py, pz = qpow_within_one(dq[0, r, s], dq[1, r, s], dq[2, r, s], dq[3, r, s], fr)
+                powed[0, 0, s] = pw
+                powed[1, 0, s] = px
+                powed[2, 0, s] = py
+                powed[3, 0, s] = pz
+        else:
+            for s in range(n):
+                pw, px, py, pz = qpow(dq[0, r, s], dq[1, r, s], dq[2, r, s], dq[3, r, s], fr)
+                powed[0, 0, s] = pw
+                powed[1, 0, s] = px
+                powed[2, 0, s] = py
+                powed[3, 0, s] = pz
+        _qmul_row(bq, r, powed, 0, oq, ro, n)
 
 
 @numba.njit(**JIT)
-def _additive_kernel(bf, df, bq, dq, f, lin, sca, of, oq):
-    """With a factor, each row's ``delta^f`` goes to a scratch row first (the branch-free,
-    vectorised pass), then ``base ⊗`` it to `oq`."""
+def _additive_kernel(bf, df, bq, dq, f, lin, sca, of, oq, orow, split, of2, oq2):
+    """Rows ``r < split`` go to row ``orow[r]`` of `of`/`oq` (row r when `orow` is None),
+    the others to row ``orow[r]`` of `of2`/`oq2`."""
     rows = bf.shape[0]
-    n = bq.shape[2]
-    powed = np.empty((4, 1, n), dtype=oq.dtype)
-    for r in range(rows):
-        if f is None:
-            for i in range(lin.shape[0]):
-                j = lin[i]
-                of[r, j] = bf[r, j] + df[r, j]
-            for i in range(sca.shape[0]):
-                j = sca[i]
-                of[r, j] = bf[r, j] * df[r, j]
-            _qmul_row(bq, dq, r, r, oq, n)
-        else:
-            fr = f[r]
-            for i in range(lin.shape[0]):
-                j = lin[i]
-                of[r, j] = bf[r, j] + df[r, j] * fr
-            for i in range(sca.shape[0]):
-                j = sca[i]
-                dv = df[r, j]
-                # |d|^f·sign d; d = 1 (an unscaled delta) gives the base exactly without pow
-                of[r, j] = bf[r, j] if dv == 1.0 else bf[r, j] * (np.power(abs(dv), fr) * sign(dv))
-            if abs(fr) <= 1.0:          # the usual factor: the cheaper sines (`qpow_within_one`)
-                for s in range(n):
-                    pw, px, py, pz = qpow_within_one(dq[0, r, s], dq[1, r, s], dq[2, r, s], dq[3, r, s], fr)
-                    powed[0, 0, s] = pw
-                    powed[1, 0, s] = px
-                    powed[2, 0, s] = py
-                    powed[3, 0, s] = pz
-            else:
-                for s in range(n):
-                    pw, px, py, pz = qpow(dq[0, r, s], dq[1, r, s], dq[2, r, s], dq[3, r, s], fr)
-                    powed[0, 0, s] = pw
-                    powed[1, 0, s] = px
-                    powed[2, 0, s] = py
-                    powed[3, 0, s] = pz
-            _qmul_row(bq, powed, 0, r, oq, n)
+    powed = np.empty((4, 1, bq.shape[2]), dtype=oq.dtype)
+    if orow is None:
+        for r in range(rows):
+            _additive_row(bf, df, bq, dq, f, r, lin, sca, of, oq, r, powed)
+    else:
+        for r in range(split):
+            _additive_row(bf, df, bq, dq, f, r, lin, sca, of, oq, orow[r], powed)
+        for r in range(split, rows):
+            _additive_row(bf, df, bq, dq, f, r, lin, sca, of2, oq2, orow[r], powed)
 
 
 # The row steps of a weighted mean (blend spaces), shared with `graphrt.fast.fused`: the
@@ -485,12 +499,19 @@ def lerp_pose(layout: PoseLayout, a: Pose, b: Pose, t: np.ndarray, out: Pose) ->
     return True
 
 
-def additive(layout: PoseLayout, base: Pose, delta: Pose, f: np.ndarray | None, out: Pose) -> bool:
+def additive(layout: PoseLayout, base: Pose, delta: Pose, f: np.ndarray | None, out: Pose, *,
+             rows: np.ndarray | None = None, split: int | None = None, second: Pose | None = None) -> bool:
     """``out = base ⊕ f·delta`` (`blend._additive`; f None means 1): floats
     ``base + f·d`` (scale kind ``base·|d|^f·sign d``), quaternions ``base ⊗ delta^f``.
-    `out` may be `base` or `delta`."""
+    `out` may be `base` or `delta`.
+
+    With `rows` (intp (B,)), row r of the result goes to row ``rows[r]`` of `out` for
+    r < `split` (default B) and of `second` for the others — a state body's output
+    straight into its machine's result and fade sources (`blend.Rows`), no scatter
+    afterwards. `out` and `second` may have any number of rows then, and must not be
+    `base` or `delta`."""
     dtype = base.floats.dtype
-    if not _poses_ok(dtype, base, delta, out) or base.floats.shape[1] != layout.num_floats:
+    if not _poses_ok(dtype, base, delta) or base.floats.shape[1] != layout.num_floats:
         return False
     fv = None
     if f is not None:
@@ -498,9 +519,31 @@ def additive(layout: PoseLayout, base: Pose, delta: Pose, f: np.ndarray | None, 
         if fv is None:
             return False
     lin, sca, _ = _columns(layout)
-    _additive_kernel(base.floats, delta.floats, _planes(base.quats), _planes(delta.quats), fv, lin, sca,
-                     out.floats, _planes(out.quats))
+    bq, dq = _planes(base.quats), _planes(delta.quats)
+    if rows is None:
+        if not _poses_ok(dtype, base, out):
+            return False
+        _additive_kernel(base.floats, delta.floats, bq, dq, fv, lin, sca, out.floats, _planes(out.quats), None,
+                         base.batch, out.floats, _planes(out.quats))
+        return True
+    batch = base.batch
+    split = batch if split is None else split
+    second = out if second is None else second
+    if (rows.shape != (batch,) or rows.dtype != np.intp or not 0 <= split <= batch
+            or not _targets_ok(dtype, base, rows[:split], out) or not _targets_ok(dtype, base, rows[split:], second)):
+        return False
+    _additive_kernel(base.floats, delta.floats, bq, dq, fv, lin, sca, out.floats, _planes(out.quats), rows, split,
+                     second.floats, _planes(second.quats))
     return True
+
+
+def _targets_ok(dtype: np.dtype, like: Pose, rows: np.ndarray, target: Pose) -> bool:
+    """`target` has `like`'s columns, slots and `dtype`, and `rows` are rows of it."""
+    f, q = target.floats, target.quats
+    if f.dtype != dtype or q.dtype != dtype or f.shape[1:] != like.floats.shape[1:] \
+            or q.shape[1:] != like.quats.shape[1:] or q.shape[0] != f.shape[0]:
+        return False
+    return rows.shape[0] == 0 or (int(rows.min()) >= 0 and int(rows.max()) < f.shape[0])
 
 
 def _numba_layout(a: np.ndarray) -> tuple:

@@ -45,7 +45,7 @@ weight 0, a playing one 1):
 """
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Sequence
+from typing import TYPE_CHECKING, NamedTuple, Sequence
 
 import numpy as np
 
@@ -59,7 +59,7 @@ if TYPE_CHECKING:
 __all__ = [
     "dissolve", "add", "subtract", "scale", "add_scale", "bilinear", "trilinear", "multilinear",
     "weighted", "combine", "CombinePart", "mirror", "clamp", "normalize_coefficients", "weight_plan",
-    "dissolve_coefficients", "new_like",
+    "dissolve_coefficients", "new_like", "Rows",
 ]
 
 Weights = "np.ndarray | float"
@@ -453,6 +453,20 @@ def scale(layout: PoseLayout, a: Pose, wa, f, *, out: Pose | None = None) -> tup
     return result, wa
 
 
+class Rows(NamedTuple):
+    """Where `add` / `add_scale` may put their result instead of a pose of their own:
+    row r goes to row ``rows[r]`` of `pose` for r < `split`, of `second` for the others
+    (a state body's output straight into its machine's result and fade sources,
+    `runtime.evaluate._evaluate_machine`). A node that cannot (no compiled kernel, a
+    missing input on some row) returns a pose of its own instead, with the same values;
+    the caller checks whether the result *is* its `Rows`."""
+
+    pose: Pose
+    rows: np.ndarray
+    split: int
+    second: Pose
+
+
 def add_scale(layout: PoseLayout, base: Pose, wbase, delta: Pose, wdelta, f, *,
               out: Pose | None = None, kernels: Kernels | None = None) -> tuple[Pose, np.ndarray]:
     """base + f·delta in one pass (the lecture's precomputed body-turn blender):
@@ -466,6 +480,12 @@ def _layered(layout: PoseLayout, base: Pose, wbase, delta: Pose, wdelta, fv, out
     """`add` (fv None) and `add_scale` (fv the factors): base with delta layered on top,
     rows missing an input fixed afterwards by the weight rules."""
     wb, wd = _weight(wbase, base.batch), _weight(wdelta, base.batch)
+    if type(out) is Rows:
+        if (kernels is not None and _all_present(wb) and _all_present(wd)
+                and kernels.additive(layout, base, delta, fv, out.pose, rows=out.rows, split=out.split,
+                                     second=out.second)):
+            return out, np.maximum(wb, wd)
+        out = None                   # declined: a pose of its own, which the caller places
     if _all_present(wb) and _all_present(wd):
         # Every row has both inputs (the common case): no missing rows to fix, and the
         # compiled kernel, which never warns, runs without numpy's error-state context.

@@ -30,7 +30,11 @@ state from frame to frame (`_buffer`: one per op, player and machine) instead of
 arrays, whose page faults cost more than the copies. The root's result is the one new
 pose per update (a Frame owns its arrays): it is allocated first and handed down as
 `dest`, so the output op — through a `combine`'s base and a machine whose rows are all
-in one state, down to a state body's output op — writes straight into it. A fused blend
+in one state, down to a state body's output op — writes straight into it. A machine
+whose rows are in several states (or fading) hands each state body its rows of the
+result and of the fade sources (`blend.Rows`): a clip state or an `add`/`add_scale`
+output writes them there itself on the compiled backend, so the machine copies nothing
+for that state (`PLACE_BODIES`). A fused blend
 space of clips that is the one part of such a `combine` (the crowd's aim grid) computes
 only the part's masked slots, straight into the base (`_combine_fused`).
 """
@@ -55,6 +59,12 @@ nearer the caches, while each chunk pays the Python walk of the schedule once. S
 blend spaces of clips run fused (no K input buffers), larger chunks won: N = 10,000
 float32 2048 → 4096 about 4 % faster, 8192 about 7 %, N = 100,000 even
 (docs/performance.md)."""
+
+
+PLACE_BODIES = True
+"""On the compiled backend, a state body's output op writes its rows straight into its
+machine's result and fade sources (`blend.Rows`) where it can; tests turn it off to
+check that the frames are those of the copying path bit for bit."""
 
 
 def evaluate_scope(st: RuntimeState, scope_id: int, rows: np.ndarray) -> tuple[Pose, np.ndarray]:
@@ -104,9 +114,16 @@ def _evaluate_scope(st: RuntimeState, scope_id: int, rows: np.ndarray, dest: Pos
     scope = g.scopes[scope_id]
     ops = scope.ops
     n = rows.shape[0]
+    placed = None
+    if type(dest) is blend.Rows:
+        # A state body placed in its machine's result (`_evaluate_machine`): only the
+        # output op may write there, and only a clip or an `add`/`add_scale` does.
+        placed, dest = dest, None
     if n and len(ops) == 1 and isinstance(ops[0], PlayerOp):
         # A scope that plays one clip (a state `{clip: …}`): the walk below would come to
         # this call, after its passes (about 15 µs per scope).
+        if placed is not None:
+            return placed, _sample_placed(st, ops[0].player, rows, placed), True
         pose, w = sample_player(st, ops[0].player, rows, dest)
         return pose, w, dest is not None and pose.floats is dest.floats
     env = Env(st, rows, scope.machine)
@@ -189,6 +206,8 @@ def _evaluate_scope(st: RuntimeState, scope_id: int, rows: np.ndarray, dest: Pos
                 poses[i], weights[i] = sample_player_rows(st, op.player, rows, sub, (scope_id, i))
                 continue
         into = dest if dest is not None and sub is None and chain[i] else None
+        if placed is not None and i == scope.output and op.kind in ("add", "add_scale"):
+            into = placed              # (the output op is needed on every row: sub is None)
         if isinstance(op, MachineOp):
             pose, w, owned[i] = _evaluate_machine(st, op.machine, rows if sub is None else rows[sub], into)
         elif isinstance(op, PlayerOp):
@@ -734,6 +753,25 @@ def sample_player(st: RuntimeState, pid: int, rows: np.ndarray, out: Pose | None
     return Pose(floats, quats), w
 
 
+def _sample_placed(st: RuntimeState, pid: int, rows: np.ndarray, place: blend.Rows) -> np.ndarray:
+    """`sample_player` for `rows` written where `place` says (`blend.Rows`: the first
+    `split` rows into the machine's result, the others into its fade sources), so the
+    machine copies nothing; the same sampling kernels and values. Returns the weight."""
+    g = st.graph
+    p = g.players[pid]
+    clip = g.clips[p.clip].clip
+    t = _clip_times(st, pid, rows)
+    c = place.split
+    delta = st.p_delta.get(pid)
+    for target, part in ((place.pose, slice(0, c)), (place.second, slice(c, rows.shape[0]))):
+        at = place.rows[part]
+        if at.shape[0]:
+            clip.evaluate(t[part], dtype=st.dtype, out=target, kernels=st.kernels, rows=at)
+            if delta is not None:
+                target.floats[at[:, None], g.layout.mover_columns] = delta[rows[part]]
+    return (~st.p_done[pid, rows]).astype(np.float64) if p.end == "stop" else _ones(st, rows.shape[0])
+
+
 def sample_player_rows(st: RuntimeState, pid: int, rows: np.ndarray, sub: np.ndarray,
                        key: tuple[int, int]) -> tuple[Pose, np.ndarray]:
     """`sample_player` for rows `rows[sub]` only, written into rows `sub` of the op's
@@ -837,14 +875,28 @@ def _evaluate_machine(st: RuntimeState, mid: int, rows: np.ndarray, dest: Pose |
             src_w = np.zeros(f.shape[0])
         for s in states:
             # The body runs once per state, on the rows where the state is current and
-            # then those where it is the fade source: two runs of its result, one copy each.
+            # then those where it is the fade source: two runs of its result, one copy each
+            # — or none, when the body's output op writes them where they go itself (a
+            # clip or an `add`/`add_scale` on the compiled backend: `blend.Rows`). The
+            # copies cost about 0.2 µs per character at N = 1,000.
             at = np.flatnonzero(cur == s)
             c = at.shape[0]
+            to = at
             if any_fade:
                 as_src = np.flatnonzero(src == s)
                 if as_src.shape[0]:
                     at = np.concatenate((at, as_src))
-            pose, w = evaluate_scope(st, mach.states[int(s)].body, rows[at])
+                    to = np.concatenate((to, slot[as_src]))
+            if st.kernels is not None and PLACE_BODIES:
+                place = blend.Rows(out, to, c, src_pose if any_fade else out)
+                pose, w, _ = _evaluate_scope(st, mach.states[int(s)].body, rows[at], place)
+                if pose is place:
+                    w_out[at[:c]] = w[:c]
+                    if c < at.shape[0]:
+                        src_w[to[c:]] = w[c:]
+                    continue
+            else:
+                pose, w = evaluate_scope(st, mach.states[int(s)].body, rows[at])
             if c == at.shape[0]:
                 out.floats[at], out.quats[at], w_out[at] = pose.floats, pose.quats, w
             else:
