@@ -298,6 +298,22 @@ def distinct(states: np.ndarray) -> list[int]:
     return np.bincount(states).nonzero()[0].tolist()
 
 
+EVERY = slice(None)
+
+
+def split(keys: np.ndarray) -> list[tuple[int, slice | np.ndarray]]:
+    """(value, selector) per distinct value of a non-negative int array, ascending, with
+    `selector` a boolean mask — or `EVERY` (a basic slice: a view, no gather) when one
+    value covers every row, the usual case (a transition's instances all leave its
+    source state), which saves the bincount, the compare and the gathers."""
+    if keys.shape[0] == 0:
+        return []
+    first = int(keys[0])
+    if keys.shape[0] == 1 or (keys == first).all():
+        return [(first, EVERY)]
+    return [(s, keys == s) for s in distinct(keys)]
+
+
 def _advance_player(st: RuntimeState, pid: int, rows: np.ndarray, start: np.ndarray,
                     passive: np.ndarray, rate: np.ndarray) -> None:
     g = st.graph

@@ -37,7 +37,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .advance import distinct, advance_scope, reset_players
+from .advance import EVERY, advance_scope, distinct, reset_players, split
 from .events import ACTION, DONE, DROPPED, ENTER, EXIT, FINAL, PASSIVE, PENDING
 from .schedule import Action, Machine, Scope
 from .state import MAX_TRANSITIONS, NO_SOURCE, SNAPSHOT, Env, RuntimeState, state_phase, values
@@ -55,8 +55,8 @@ class Delivery:
     `down[X, m]`: machine m takes rows raised in scope X (inside X or enclosing X);
     `up[X, m]`: m encloses X (rows from a finished nested machine go up only);
     `subtree[X, Y]`: scope Y is X or below it; `children[(m, s)]`: machines whose
-    innermost enclosing state is state s of machine m; `trees`: number of top-level
-    machine trees."""
+    innermost enclosing state is state s of machine m; `encloses[m]`: m has such
+    children; `trees`: number of top-level machine trees."""
 
     order: tuple[int, ...]
     down: np.ndarray
@@ -65,6 +65,7 @@ class Delivery:
     children: dict
     trees: int
     by_depth: tuple[int, ...]
+    encloses: tuple[bool, ...] = ()
 
 
 def build_delivery(scopes: tuple[Scope, ...], machines: tuple[Machine, ...]) -> Delivery:
@@ -92,7 +93,9 @@ def build_delivery(scopes: tuple[Scope, ...], machines: tuple[Machine, ...]) -> 
         if mc.ancestors:
             children.setdefault(mc.ancestors[-1], []).append(mc.index)
     trees = len({mc.tree for mc in machines})
-    return Delivery(order, down, up, subtree, {k: tuple(v) for k, v in children.items()}, trees, by_depth)
+    encloses = tuple(any(m == mc.index for m, _ in children) for mc in machines)
+    return Delivery(order, down, up, subtree, {k: tuple(v) for k, v in children.items()}, trees, by_depth,
+                    encloses)
 
 
 # -- host-level rows ------------------------------------------------------------------------
@@ -152,13 +155,12 @@ def process_events(st: RuntimeState) -> None:
             return
         fr = rows[fire_now]
         fm, ft = res_m[fire_now], res_t[fire_now]
-        for mid in distinct(fm):
-            sel = fm == mid
+        for mid, sel in split(fm):
             r = fr[sel]
             I = log.cols["inst"][r]
             T = log.cols["time"][r]
-            fire(st, int(mid), I, ft[sel], T, CAUSE_EVENT, log.cols["event"][r].copy())
-            advance_current(st, int(mid), I, T)
+            fire(st, mid, I, ft[sel], T, CAUSE_EVENT, log.cols["event"][r])
+            advance_current(st, mid, I, T)
     raise RuntimeError("state machines did not settle (event loop round limit)")
 
 
@@ -186,10 +188,9 @@ def end_of_update(st: RuntimeState) -> None:
 def advance_current(st: RuntimeState, mid: int, inst: np.ndarray, T: np.ndarray) -> None:
     """Advance machine `mid`'s (new) current state for `inst` from offsets T to the end."""
     mach = st.graph.machines[mid]
-    cur = st.cur[mid, inst]
-    for s in distinct(cur):
-        sel = cur == s
-        advance_scope(st, mach.states[int(s)].body, inst[sel], T[sel], np.zeros(int(sel.sum()), dtype=bool))
+    for s, sel in split(st.cur[mid, inst]):
+        I = inst[sel]
+        advance_scope(st, mach.states[s].body, I, T[sel], np.zeros(I.shape[0], dtype=bool))
 
 
 # -- finding transitions -------------------------------------------------------------------------
@@ -303,19 +304,21 @@ def check_conditions(st: RuntimeState, mid: int, inst: np.ndarray, T: np.ndarray
         tr = np.array([t], dtype=np.int64)
     else:
         tr = when_transition(st, mid, inst, T)
-    fire_rows = tr >= 0
-    if not np.count_nonzero(fire_rows):
+    # The firing rows by index (a few of many): the limit test and the gathers on them only.
+    fire_rows = np.flatnonzero(tr >= 0)
+    if not fire_rows.size:
         return
-    limit = fire_rows & (st.count_tr[mid, inst] >= MAX_TRANSITIONS)
+    limit = st.count_tr[mid, inst[fire_rows]] >= MAX_TRANSITIONS
     if limit.any():
-        new = limit & ~st.deferred_noted[mid, inst]
-        if new.any():
+        at = fire_rows[limit]
+        new = at[~st.deferred_noted[mid, inst[at]]]
+        if new.size:
             i = inst[new]
             st.deferred_noted[mid, i] = True
             targets = np.array([mach.transitions[int(x)].target for x in tr[new]])
             st.trace.add(i, st.t0 + T[new], mid, st.cur[mid, i], targets, tr[new], CAUSE_DEFERRED)
-        fire_rows &= ~limit
-    if fire_rows.any():
+        fire_rows = fire_rows[~limit]
+    if fire_rows.size:
         fire(st, mid, inst[fire_rows], tr[fire_rows], T[fire_rows], CAUSE_CONDITION, -1)
 
 
@@ -338,41 +341,45 @@ def fire(st: RuntimeState, mid: int, inst: np.ndarray, trs: np.ndarray, T: np.nd
     """Fire transitions `trs` (indices into the machine's transitions) at offsets T, then
     check the new states' conditions at T (which may fire more, up to the limit)."""
     mach = st.graph.machines[mid]
-    event = np.broadcast_to(np.asarray(event), inst.shape)
-    for t in distinct(trs):
-        sel = trs == t
+    per_row = isinstance(event, np.ndarray)      # else one event id (or -1) for every row
+    for t, sel in split(trs):
         I, TT = inst[sel], T[sel]
-        tr = mach.transitions[int(t)]
-        old = st.cur[mid, I].copy()
-        st.trace.add(I, st.t0 + TT, mid, old, tr.target, int(t), cause, event[sel])
+        tr = mach.transitions[t]
+        # A local transition is a candidate only in its source state, so every row leaves that.
+        old = tr.source if tr.source >= 0 else st.cur[mid, I].copy()
+        st.trace.add(I, st.t0 + TT, mid, old, tr.target, t, cause, event[sel] if per_row else event)
         st.count_tr[mid, I] += 1
         phase = state_phase(st, mid, I, TT) if tr.sync else None
-        switch(st, mid, I, TT, tr.target, tr.fade, tr.curve, phase)
+        switch(st, mid, I, TT, tr.target, tr.fade, tr.curve, phase, tr.source)
     settle(st, mid, inst, T)
 
 
 def settle(st: RuntimeState, mid: int, inst: np.ndarray, T: np.ndarray) -> None:
     """Conditions after a transition: the machine's own, then its nested machines'."""
     check_conditions(st, mid, inst, T)
-    mach = st.graph.machines[mid]
-    cur = st.cur[mid, inst]
-    for s in distinct(cur):
-        for child in st.graph.delivery.children.get((mid, int(s)), ()):
-            sel = cur == s
+    if not st.graph.delivery.encloses[mid]:
+        return
+    children = st.graph.delivery.children
+    for s, sel in split(st.cur[mid, inst]):
+        for child in children.get((mid, s), ()):
             check_conditions(st, child, inst[sel], T[sel])
 
 
 def switch(st: RuntimeState, mid: int, I: np.ndarray, T: np.ndarray, target: int, fade: float,
-           curve: str, phase: np.ndarray | None) -> None:
-    """Leave the current state and enter `target` at T for instances I (no trace)."""
+           curve: str, phase: np.ndarray | None, source: int = -1) -> None:
+    """Leave the current state and enter `target` at T for instances I (no trace).
+    `source`: the state every instance leaves (a local transition's), -1 when they may
+    be in different states (a global transition, `play`)."""
     g = st.graph
     mach = g.machines[mid]
-    D = g.delivery
-    old = st.cur[mid, I].copy()
+    if source >= 0:
+        old, leaving = source, [(source, EVERY)]
+    else:
+        old = st.cur[mid, I].copy()
+        leaving = split(old)
     prev_src = st.src[mid, I].copy()
-    for s in distinct(old):
-        sel = old == s
-        exit_state(st, mid, I[sel], T[sel], int(s))
+    for s, sel in leaving:
+        exit_state(st, mid, I[sel], T[sel], s)
     if fade > 0:
         interrupt = (prev_src != NO_SOURCE) | (old == target)
         new_src = np.where(interrupt, SNAPSHOT, old).astype(np.int32)
@@ -394,49 +401,56 @@ def switch(st: RuntimeState, mid: int, I: np.ndarray, T: np.ndarray, target: int
         live = new_src >= 0
     else:
         st.src[mid, I] = NO_SOURCE
-        live = np.zeros(I.shape[0], dtype=bool)
+        live = None
     # Events the left state raised after T: host-only while it plays on, else dropped.
-    for s in distinct(old):
-        sel = old == s
-        body = mach.states[int(s)].body
-        _flag(st, I[sel & live], T[sel & live], body, PASSIVE)
-        _flag(st, I[sel & ~live], T[sel & ~live], body, DROPPED)
+    for s, sel in leaving:
+        _flag(st, I[sel], T[sel], mach.states[s].body, None if live is None else live[sel])
     ps = prev_src >= 0
     if ps.any():
         for s in distinct(prev_src[ps]):
             sel = prev_src == s
-            _flag(st, I[sel], T[sel], mach.states[int(s)].body, DROPPED)
-    enter_state(st, mid, I, T, np.full(I.shape[0], target), phase)
+            _flag(st, I[sel], T[sel], mach.states[int(s)].body, None)
+    _enter(st, mid, I, T, target, phase)
 
 
-def _flag(st: RuntimeState, I: np.ndarray, T: np.ndarray, body: int, status: int) -> None:
-    """Set `status` on still-open rows of instances I raised in scope `body` (or below)
-    at or after their T."""
+def _flag(st: RuntimeState, I: np.ndarray, T: np.ndarray, body: int, live: np.ndarray | None) -> None:
+    """Rows of instances I raised in scope `body` (or below) at or after their T that are
+    still open become PASSIVE where `live` (the left state plays on as a fade's source:
+    the host still sees them; only PENDING rows) and DROPPED elsewhere (`live` None: on
+    every row)."""
     log = st.log
-    if I.size == 0 or log.size == 0:
+    n = log.size
+    if I.size == 0 or n == 0:
+        return
+    c = log.cols
+    status_col = c["status"][:n]
+    # The log's open rows from that subtree first: usually none (the rows that made the
+    # machine move are done), and then no per-instance maps are built.
+    rows = np.flatnonzero(st.graph.delivery.subtree[body][c["scope"][:n]]
+                          & ((status_col == PENDING) | (status_col == PASSIVE)))
+    if rows.size == 0:
         return
     tmap = np.full(st.count, np.inf)
     tmap[I] = T
-    c = log.cols
-    n = log.size
-    inst = c["inst"][:n]
-    sub = st.graph.delivery.subtree[body]
-    sel = sub[c["scope"][:n]] & (c["time"][:n] >= tmap[inst])
-    status_col = c["status"][:n]
-    sel &= (status_col == PENDING) | (status_col == PASSIVE)
-    if status == PASSIVE:
-        sel &= status_col == PENDING
-    status_col[sel] = status
+    inst = c["inst"][rows]
+    rows = rows[c["time"][rows] >= tmap[inst]]
+    if live is None:
+        status_col[rows] = DROPPED
+        return
+    lmap = np.zeros(st.count, dtype=bool)
+    lmap[I] = live
+    on = lmap[c["inst"][rows]]
+    passive = rows[on]
+    status_col[passive[status_col[passive] == PENDING]] = PASSIVE
+    status_col[rows[~on]] = DROPPED
 
 
 def exit_state(st: RuntimeState, mid: int, I: np.ndarray, T: np.ndarray, s: int) -> None:
     """Leave state s: nested machines' states first (innermost first), then on_exit."""
     g = st.graph
     for child in g.delivery.children.get((mid, s), ()):
-        cur = st.cur[child, I]
-        for cs in distinct(cur):
-            sel = cur == cs
-            exit_state(st, child, I[sel], T[sel], int(cs))
+        for cs, sel in split(st.cur[child, I]):
+            exit_state(st, child, I[sel], T[sel], cs)
         st.src[child, I] = NO_SOURCE
     state = g.machines[mid].states[s]
     if state.on_exit is not None:
@@ -447,25 +461,29 @@ def exit_state(st: RuntimeState, mid: int, I: np.ndarray, T: np.ndarray, s: int)
 def enter_state(st: RuntimeState, mid: int, I: np.ndarray, T: np.ndarray, targets: np.ndarray,
                 phase: np.ndarray | None) -> None:
     """Enter `targets` (per instance) at T: on_enter, restart players, enter nested machines."""
+    for s, sel in split(targets):
+        _enter(st, mid, I[sel], T[sel], s, None if phase is None else phase[sel])
+
+
+def _enter(st: RuntimeState, mid: int, J: np.ndarray, TJ: np.ndarray, s: int, phase: np.ndarray | None) -> None:
+    """Enter state `s` at TJ for instances J (`enter_state` for one target)."""
     g = st.graph
     mach = g.machines[mid]
-    for s in distinct(targets):
-        sel = targets == s
-        J, TJ = I[sel], T[sel]
-        state = mach.states[int(s)]
-        st.cur[mid, J] = s
-        st.enter_off[mid, J] = TJ
-        st.log.add(J, TJ, -1, scope=0, kind=ENTER, source=mid, state=int(s), status=DONE)
-        if state.on_enter is not None:
-            run_action(st, mid, state.on_enter, J, TJ)
-        reset_players(st, state.body, J, TJ, None if phase is None else phase[sel])
-        for child in g.delivery.children.get((mid, int(s)), ()):
-            cm = g.machines[child]
-            st.src[child, J] = NO_SOURCE
-            inner = st.cur[child, J] if state.history else np.full(J.shape[0], cm.initial)
-            enter_state(st, child, J, TJ, inner, None)
-        if state.final and mach.ancestors:
-            st.log.add(J, TJ, g.event_index["END"], scope=mach.scope, kind=FINAL, source=mid)
+    state = mach.states[s]
+    st.cur[mid, J] = s
+    st.enter_off[mid, J] = TJ
+    st.log.add(J, TJ, -1, scope=0, kind=ENTER, source=mid, state=s, status=DONE)
+    if state.on_enter is not None:
+        run_action(st, mid, state.on_enter, J, TJ)
+    reset_players(st, state.body, J, TJ, phase)
+    for child in g.delivery.children.get((mid, s), ()):
+        st.src[child, J] = NO_SOURCE
+        if state.history:
+            enter_state(st, child, J, TJ, st.cur[child, J], None)
+        else:
+            _enter(st, child, J, TJ, g.machines[child].initial, None)
+    if state.final and mach.ancestors:
+        st.log.add(J, TJ, g.event_index["END"], scope=mach.scope, kind=FINAL, source=mid)
 
 
 def run_action(st: RuntimeState, mid: int, action: Action, I: np.ndarray, T: np.ndarray) -> None:
