@@ -523,3 +523,79 @@ def test_a_grid_that_is_the_output_is_not_combined_straight_into_an_unread_combi
     tol = 1e-12 if np.dtype(dtype) == np.float64 else 4e-6
     for a, b in zip(frames["numpy"], frames["numba"]):
         np.testing.assert_allclose(b, a, rtol=0, atol=tol)
+
+
+# -- the weight rules in one pass (fast.fused.blend_plan) -------------------------------------
+
+@pytest.mark.parametrize("dtype", DTYPES)
+def test_blend_plan_equals_the_numpy_steps(dtype):
+    """`blend_plan` gives `evaluate._fused_inputs`' times and weights and
+    `blend.weight_plan`'s rules bit for bit: looping players on clips that do not cycle,
+    stopping players (done on some rows), cycling clips, zero coefficients, rows out of
+    order, dead rows; None where a cycling clip's time lies outside its range."""
+    from graphrt.runtime import blend as RB
+    rng = np.random.default_rng(21)
+    kk, count, m = 5, 40, 17
+    players = np.array([3, 0, 4, 1, 6], dtype=np.intp)
+    start = np.array([0.0, 0.25, 0.1, 0.0, 1.5])
+    end = np.array([1.0, 0.9, 0.1, 2.0, 2.75])
+    duration = end - start
+    cycle = np.array([True, True, True, False, False])
+    loops = np.array([False, False, False, True, True])
+    stops = np.array([False, True, False, True, False])
+    p_time = np.zeros((8, count))
+    for k, pid in enumerate(players):
+        p_time[pid] = rng.uniform(0.0, duration[k], count)
+    p_loops = rng.integers(0, 4, size=(8, count))
+    p_done = rng.random((8, count)) < 0.3
+    rows = rng.permutation(count)[:m].astype(np.intp)
+    coeffs = rng.random((m, kk))
+    coeffs[coeffs < 0.35] = 0.0
+    coeffs[4] = 0.0                                   # a dead row
+    coeffs[:, 2] = 0.0                                # an unused input
+    nz = coeffs != 0
+    hit = FF.blend_plan(p_time, p_loops, p_done, players, rows, start, end, duration, cycle, loops, stops,
+                        coeffs, nz, dtype)
+    assert hit is not None
+    times, ws, ef, out_w, dead, used, heavy = hit
+    fb = EV._FusedBlend(None, players, stops, start, end, duration, cycle, loops, np.zeros(kk, dtype=bool),
+                        True, True, True, False)
+
+    class _State:                                     # what `_fused_inputs` reads
+        pass
+    st = _State()
+    st.p_time, st.p_loops, st.p_done, st.p_delta = p_time, p_loops, p_done, {}
+    t0, w0, _ = EV._fused_inputs(st, fb, rows)
+    ws0 = w0.T * nz
+    want = RB.weight_plan(coeffs, ws0, dtype)
+    np.testing.assert_array_equal(times, t0)
+    np.testing.assert_array_equal(ws, ws0)
+    for got, exp in zip((ef, out_w, dead), want[:3]):
+        assert got.dtype == exp.dtype
+        np.testing.assert_array_equal(got, exp)
+    assert used == want[3] == [0, 1, 3, 4]
+    np.testing.assert_array_equal(heavy, want[4])
+    assert dead[4] and not dead.all()
+    assert (ws[:, 1] == 0).any() and (ws[:, 1] == 1).any()   # the stopping player, done on some rows
+    # a cycling clip outside its range: left to numpy's wrap
+    p_time[players[0], rows[3]] = 1.25
+    assert FF.blend_plan(p_time, p_loops, p_done, players, rows, start, end, duration, cycle, loops, stops,
+                         coeffs, nz, dtype) is None
+    # kinds it does not take
+    assert FF.blend_plan(p_time, p_loops, p_done, players, rows.astype(np.int32), start, end, duration, cycle,
+                         loops, stops, coeffs, nz, dtype) is None
+    assert FF.blend_plan(p_time, p_loops, p_done, players, rows, start, end, duration, cycle, loops, stops,
+                         coeffs, nz.astype(np.float64), dtype) is None
+
+
+@pytest.mark.parametrize("name", ["stop_hold", "cuts"])
+def test_runs_with_the_compiled_plan_equal_runs_without(crowd_path, monkeypatch, name):
+    """The crowd variants whose players stop, hold and loop and whose clips are cut (so
+    cycle wraps happen): the same frames with `FUSED_PLAN` off."""
+    path = _variant(crowd_path, name)
+    on, _ = _numba_frames(path, np.float64, True, monkeypatch, frames=80)
+    monkeypatch.setattr(EV, "FUSED_PLAN", False)
+    off, _ = _numba_frames(path, np.float64, True, monkeypatch, frames=80)
+    for k, ((f0, q0), (f1, q1)) in enumerate(zip(off, on)):
+        np.testing.assert_array_equal(f1, f0, err_msg=f"frame {k}")
+        np.testing.assert_array_equal(q1, q0, err_msg=f"frame {k}")

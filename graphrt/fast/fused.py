@@ -35,11 +35,12 @@ import numpy as np
 from ..pose import Pose
 from ..runtime.layout import MaskIndices, PoseLayout
 from ._math import JIT, slerp_weights
-from .blend import (_columns, _lerp_floats, _periods, _planes, add_floats, add_quats, dead_row, finish_floats,
+from .blend import (_DTYPES, _columns, _lerp_floats, _periods, _planes, _weight_plan_kernel, add_floats, add_quats,
+                    dead_row, finish_floats,
                     normalized_row)
 from .sampling import _CONSTANT, _LINEAR, _component_major_tables, _locate, _plan, _sin_cos
 
-__all__ = ["ClipTables", "clip_tables", "mask_tables", "weighted_clips"]
+__all__ = ["ClipTables", "clip_tables", "mask_tables", "weighted_clips", "blend_plan"]
 
 
 class ClipTables(NamedTuple):
@@ -476,3 +477,67 @@ def weighted_clips(layout: PoseLayout, tables: ClipTables, times: np.ndarray, de
                            _NO_ALPHA[dtype] if alpha is None else alpha, fc_lin, fc_sca, fc, slots,
                            rest_f, rest_q, out.floats, _planes(out.quats))
     return True
+
+
+# ---------------------------------------------------------------------------------------
+# The weight rules of a fused blend space
+# ---------------------------------------------------------------------------------------
+
+@numba.njit(**JIT)
+def _blend_plan_kernel(p_time, p_loops, p_done, players, rows, start, end, duration, cycle, loops, stops,
+                       coeffs, nz, times, ws, ef, out_w, dead, heavy, used):
+    """`runtime.evaluate._fused_inputs` (times, weights) and `ws = w.T * nz`, then
+    `fast.blend._weight_plan_kernel`; False (as soon as it is seen) where a cycling
+    clip's time lies outside its range, which numpy's wrap handles."""
+    kk = players.shape[0]
+    for k in range(kk):
+        pid = players[k]
+        s0, e0, dur = start[k], end[k], duration[k]
+        lp, cy, stp = loops[k], cycle[k], stops[k]
+        for r in range(rows.shape[0]):
+            i = rows[r]
+            t = p_time[pid, i]
+            if lp:
+                t = p_loops[pid, i] * dur + t
+            t = s0 + t
+            if cy and (t < s0 or t > e0):
+                return False
+            times[k, r] = t
+            w = 0.0 if (stp and p_done[pid, i]) else 1.0
+            ws[r, k] = w * (1.0 if nz[r, k] else 0.0)
+    _weight_plan_kernel(coeffs, ws, ef, out_w, dead, heavy, used)
+    return True
+
+
+def blend_plan(p_time: np.ndarray, p_loops: np.ndarray, p_done: np.ndarray, players: np.ndarray,
+               rows: np.ndarray, start: np.ndarray, end: np.ndarray, duration: np.ndarray, cycle: np.ndarray,
+               loops: np.ndarray, stops: np.ndarray, coeffs: np.ndarray, nz: np.ndarray, dtype) -> tuple | None:
+    """A fused blend space's weight rules on `rows` in one compiled pass:
+    ``(times, ws, e, out_weight, dead, used, heavy)`` — the K clips' source times
+    (K, m) from the players' times, loops and done flags (`runtime.evaluate.
+    _fused_inputs`: loops × duration + time, + start), the players' weights times the
+    non-zero mask `nz` (m, K), and `blend.weight_plan` of `coeffs` (m, K) and those
+    weights — equal bit for bit (the same operations in the same order; a clip is
+    stopped where `stops` and its player is done). None, to be left to numpy, when a
+    cycling clip's time lies outside [start, end] (the wrap is numpy's), for more than
+    128 inputs, or for arrays not of these kinds. At N = 1 it replaces about 30 numpy
+    calls per blend space."""
+    dtype = np.dtype(dtype)
+    kk = players.shape[0]
+    m = rows.shape[0]
+    if (dtype not in _DTYPES or kk > 128 or coeffs.shape != (m, kk) or coeffs.dtype != np.float64
+            or nz.shape != (m, kk) or nz.dtype != np.bool_ or rows.dtype != np.intp or players.dtype != np.intp
+            or p_time.dtype != np.float64 or p_done.dtype != np.bool_ or p_loops.dtype.kind not in "iu"):
+        return None
+    times = np.empty((kk, m))
+    ws = np.empty((m, kk))
+    ef = np.empty((m, kk), dtype=dtype)
+    out_w = np.empty(m)
+    dead = np.empty(m, dtype=np.bool_)
+    heavy = np.empty(m, dtype=np.intp)
+    used = np.empty(kk, dtype=np.uint8)
+    if not _blend_plan_kernel(p_time, p_loops, p_done, players, rows, start, end, duration, cycle, loops, stops,
+                              coeffs, nz, times, ws, ef, out_w, dead, heavy, used):
+        return None
+    cols = np.flatnonzero(used).tolist()
+    return times, ws, ef, out_w, dead, cols, heavy if cols else None

@@ -61,6 +61,10 @@ float32 2048 → 4096 about 4 % faster, 8192 about 7 %, N = 100,000 even
 (docs/performance.md)."""
 
 
+FUSED_PLAN = True
+"""A fused blend space's times, weights and weight rules come from one compiled pass
+(`graphrt.fast.fused.blend_plan`); tests turn it off to compare with the numpy steps."""
+
 PLACE_BODIES = True
 """On the compiled backend, a state body's output op writes its rows straight into its
 machine's result and fade sources (`blend.Rows`) where it can; tests turn it off to
@@ -270,11 +274,13 @@ class _Fusion(NamedTuple):
     `combines` maps such a blend space that is the one part of a `combine` with a base
     (and read by nothing else) to that combine's op index and its clips' tables on the
     part's mask (`fast.fused.mask_tables`): its kernel computes only the mask's slots,
-    straight into the combine's result (`_combine_fused`)."""
+    straight into the combine's result (`_combine_fused`). `plan` computes a fused blend
+    space's weight rules in one call (`_fused_weights`)."""
 
     blends: dict
     players: frozenset
     combines: dict
+    plan: object          # `graphrt.fast.fused.blend_plan`: the blend spaces' weight rules compiled
 
 
 class _FusedBlend(NamedTuple):
@@ -323,7 +329,8 @@ def _fusion_plan(st: RuntimeState, scope_id: int) -> _Fusion | None:
                     masked = _fused_blend(st, [ops[j].player for j in ops[op.inputs[1]].inputs], op.masks[0].quats)
                     if masked is not None:
                         combines[op.inputs[1]] = (c, masked.tables)
-            plan = _Fusion(blends, frozenset(players), combines)
+            from ..fast.fused import blend_plan   # (fusion implies the compiled backend)
+            plan = _Fusion(blends, frozenset(players), combines, blend_plan)
     cache[scope_id] = plan
     return plan
 
@@ -381,12 +388,17 @@ def _fused_inputs(st: RuntimeState, fb: _FusedBlend, r: np.ndarray) -> tuple[np.
         w = np.where(fb.stops[:, None], ~_players_rows(st.p_done, fb.players, r, span), True).astype(np.float64)
     else:
         w = np.ones(t.shape)             # players that never stop weigh 1 (`sample_player`)
+    return t, w, _fused_deltas(st, fb, r)
+
+
+def _fused_deltas(st: RuntimeState, fb: _FusedBlend, r: np.ndarray) -> np.ndarray:
+    """The K clips' root-motion deltas (K, m, 6) on rows `r` (zeros for clips without)."""
     if not fb.any_delta:
-        return t, w, _NO_DELTA            # never read: no clip carries root motion
+        return _NO_DELTA                  # never read: no clip carries root motion
     delta = np.zeros((len(fb.players), r.shape[0], 6))
     for k in np.flatnonzero(fb.has_delta):
         delta[k] = st.p_delta[int(fb.players[k])][r]
-    return t, w, delta
+    return delta
 
 
 _NO_DELTA = np.zeros((1, 1, 6))
@@ -430,10 +442,18 @@ def _fused_weights(st: RuntimeState, fusion: _Fusion, scope_id: int, i: int, row
     r = rows if sub is None else rows[sub]
     m = r.shape[0]
     f = [_sl(x, sub) for x in facts]
-    times, w, delta = _fused_inputs(st, fb, r)
-    ws = w.T * f[1]
     coeffs = np.asarray(f[0], dtype=np.float64).reshape(m, len(op.inputs))
-    ef, out_w, dead, used, heavy = blend.weight_plan(coeffs, ws, st.dtype, st.kernels)
+    # One compiled pass for the times, weights and weight rules (about 30 numpy calls
+    # per blend space: 25-30 µs at N = 1); numpy's where a cycling clip must wrap.
+    hit = fusion.plan(st.p_time, st.p_loops, st.p_done, fb.players, r, fb.start, fb.end, fb.duration, fb.cycle,
+                      fb.loops, fb.stops, coeffs, f[1], st.dtype) if FUSED_PLAN else None
+    if hit is not None:
+        times, ws, ef, out_w, dead, used, heavy = hit
+        delta = _fused_deltas(st, fb, r)
+    else:
+        times, w, delta = _fused_inputs(st, fb, r)
+        ws = w.T * f[1]
+        ef, out_w, dead, used, heavy = blend.weight_plan(coeffs, ws, st.dtype, st.kernels)
     return _FusedRows(fb, sub, times, delta, ws, coeffs, ef, out_w, dead, used, heavy)
 
 
