@@ -368,7 +368,23 @@ def _advance_sync(st: RuntimeState, gid: int, rows: np.ndarray, start: np.ndarra
 def _sync_rates(st: RuntimeState, gid: int, env: Env, n: int, plan: SyncPlan | None) -> np.ndarray:
     """(members, n) rates rᵢ = rate·dᵢ·Σ ŵⱼ/dⱼ (`graphrt.runtime.sync`), the lecture's
     formulas for two players; the group rate is the weight-blended rate of the members
-    (1 unless they say otherwise)."""
+    (1 unless they say otherwise). Callers only read the result: the rates of members at
+    rate 1 weighed by a blend space that reads parameters only are kept (`memo_for`)."""
+    g = st.graph
+    grp = g.syncs[gid]
+    if plan is not None and plan.columns is not None and plan.unit_rate:
+        driver = g.scopes[grp.scope].ops[grp.driver]
+        memo = memo_for(env, n, driver)
+        if memo is not None:
+            rates = memo.get(grp)
+            if rates is None:
+                rates = memo[grp] = _group_rates(st, gid, env, n, plan)
+            return rates
+    return _group_rates(st, gid, env, n, plan)
+
+
+def _group_rates(st: RuntimeState, gid: int, env: Env, n: int, plan: SyncPlan | None) -> np.ndarray:
+    """`_sync_rates` computed."""
     g = st.graph
     grp = g.syncs[gid]
     if plan is not None and plan.columns is not None:
@@ -448,7 +464,19 @@ def input_coefficients(op, env: Env, n: int) -> list[np.ndarray]:
 
 def blendspace_weights(op: BlendspaceOp, env: Env, n: int) -> np.ndarray:
     """(n, samples) weights of a blendspace at its axes' values (asked for by the sync
-    rates here and by the pose phase)."""
+    rates here and by the pose phase): a new array the caller owns. Weights at axes that
+    read parameters only are kept until a parameter changes (`memo_for`) and handed out
+    as copies."""
+    memo = memo_for(env, n, op)
+    if memo is None:
+        return _blendspace_weights(op, env, n)
+    w = memo.get(op)
+    if w is None:
+        w = memo[op] = _blendspace_weights(op, env, n)
+    return w.copy()
+
+
+def _blendspace_weights(op: BlendspaceOp, env: Env, n: int) -> np.ndarray:
     if len(op.axes) == 1:      # (n, 1) without np.stack's cost (3 µs); the space only reads it
         coords = values(op.axes[0], env, n)[:, None]
     else:
@@ -468,6 +496,41 @@ def blendspace_weights(op: BlendspaceOp, env: Env, n: int) -> np.ndarray:
 
 
 _GRID_KINDS = (BlendspaceKind.LINE, BlendspaceKind.GRID2, BlendspaceKind.GRID3)
+
+
+# -- values of parameters only, kept while the parameters stay -----------------------------------
+
+MEMO_ROWS = 16
+"""Sets of at most this many instances keep what depends on parameters only. With few
+instances the parameters stay the same for many updates (the host changes them now and
+then) and each evaluation is mostly fixed cost: at N = 1 the gait's sync rates and the
+two blend spaces' weights (three evaluations of 3–12 µs per update) are then looked up.
+A large set changes some instance's parameters nearly every update, so it would only
+pay for the copies."""
+
+
+def memo_for(env: Env, n: int, owner) -> dict | None:
+    """The instance set's memo (`RuntimeState.param_memo`, emptied by
+    `parameters_changed`) when what `owner` computes for `env` can be kept: every row of
+    a small set, and `owner`'s expressions (`axes`, `when`) read parameters only —
+    nothing that moves with time (`time_in_state`, `phase`). None otherwise."""
+    if not env.all_rows or n > MEMO_ROWS:
+        return None
+    steady = owner.__dict__.get("_reads_parameters_only")
+    if steady is None:
+        index = env.st.graph.parameters.index
+        exprs = owner.axes if isinstance(owner, BlendspaceOp) else (owner.when,)
+        steady = all(name in index for e in exprs if e is not None for name in e.names)
+        object.__setattr__(owner, "_reads_parameters_only", steady)      # decided once per op
+    return getattr(env.st, "param_memo", None) if steady else None
+
+
+def parameters_changed(st: RuntimeState) -> None:
+    """Forget the kept values: every write into `st.params` calls this (`InstanceSet.set`,
+    `reset`, `restore`, a state action's `set:`)."""
+    memo = getattr(st, "param_memo", None)
+    if memo:
+        memo.clear()
 
 
 def reset_players(st: RuntimeState, scope_id: int, rows: np.ndarray, offset: np.ndarray,

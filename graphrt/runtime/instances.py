@@ -40,7 +40,7 @@ import numpy as np
 
 from ..pose import Pose
 from . import machines as mach
-from .advance import advance_scope, reset_players
+from .advance import advance_scope, parameters_changed, reset_players
 from .backend import kernels_for
 from .evaluate import evaluate_scope
 from .events import ENTER, EXIT, EXTERNAL, MOVER, DEFERRED, FrameEvents, frame_events
@@ -81,6 +81,9 @@ class InstanceSet:
         self.rng = np.random.default_rng(seed)
         self._st = RuntimeState(graph, self.count)
         self._st.prune = self.prune
+        # What depends on parameters only (blend-space weights, sync rates, conditions of
+        # small sets), kept until a parameter changes: `advance.memo_for`.
+        self._st.param_memo = {}
         # The kernel backend (graphrt.runtime.backend): None asks the graph's, then $GRAPHRT_BACKEND.
         self._st.kernels = kernels_for(backend if backend is not None else getattr(graph, "backend", None))
         self.backend = "numpy" if self._st.kernels is None else self._st.kernels.name
@@ -100,6 +103,7 @@ class InstanceSet:
         st = self._st
         g = self.graph
         st.params[:, rows] = g.parameters.defaults[:, None]
+        parameters_changed(st)
         st.cur[:, rows] = np.array([m.initial for m in g.machines], dtype=np.int32)[:, None] if g.machines else 0
         st.src[:, rows] = NO_SOURCE
         st.tis[:, rows] = 0.0
@@ -165,6 +169,7 @@ class InstanceSet:
             bad = v[(v < lo) | (v > hi)]
             raise ValueError(f"parameter {name!r}: {bad.flat[0]:g} is outside its range [{lo:g}, {hi:g}]")
         self._st.params[i] = v
+        parameters_changed(self._st)
 
     def set_ground(self, height_fn) -> None:
         """Replace the document's ground plane by a height field for this instance set:
@@ -407,6 +412,7 @@ class InstanceSet:
 
     def restore(self, snap: dict) -> None:
         self._st.restore(snap)
+        parameters_changed(self._st)
         self._launches[...] = snap["launches"]
         self._launch_pending = True
 

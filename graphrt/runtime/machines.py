@@ -37,7 +37,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .advance import EVERY, advance_scope, distinct, reset_players, split
+from .advance import EVERY, advance_scope, distinct, memo_for, parameters_changed, reset_players, split
 from .events import ACTION, DONE, DROPPED, ENTER, EXIT, FINAL, PASSIVE, PENDING
 from .schedule import Action, Machine, Scope
 from .state import MAX_TRANSITIONS, NO_SOURCE, SNAPSHOT, Env, RuntimeState, state_phase, values
@@ -264,15 +264,37 @@ def _when_one(st: RuntimeState, mid: int, inst: np.ndarray, T: np.ndarray) -> in
     """The transition one instance (inst, T: (1,) arrays) takes by its conditions, -1
     none: its state's row of the table walked in Python (the same candidates in the
     same order, each condition evaluated as `_accept` evaluates it) — a handful of
-    numpy calls on (1,) arrays fewer."""
+    numpy calls on (1,) arrays fewer. When every candidate's condition reads parameters
+    only, the answer is kept until a parameter changes (`advance.memo_for`): an
+    instance standing in a state re-decides nothing."""
     mach = st.graph.machines[mid]
-    for t in mach.on_when[int(st.cur[mid, inst[0]])].tolist():
-        if t < 0:
-            break
+    s = int(st.cur[mid, inst[0]])
+    candidates = [t for t in mach.on_when[s].tolist() if t >= 0]
+    env = Env(st, inst, mid, offset=T)
+    memo = _conditions_memo(env, mach, candidates)
+    if memo is not None:
+        taken = memo.get((mach, s))
+        if taken is not None:
+            return taken
+    taken = -1
+    for t in candidates:
         tr = mach.transitions[t]
-        if tr.when is None or values(tr.when, Env(st, inst, mid, offset=T), 1)[0] != 0:
-            return t
-    return -1
+        if tr.when is None or values(tr.when, env, 1)[0] != 0:
+            taken = t
+            break
+    if memo is not None:
+        memo[(mach, s)] = taken
+    return taken
+
+
+def _conditions_memo(env: Env, mach: Machine, candidates: list[int]) -> dict | None:
+    """The memo when every candidate's condition reads parameters only (else None)."""
+    memo = None
+    for t in candidates:
+        memo = memo_for(env, 1, mach.transitions[t])
+        if memo is None:
+            return None
+    return memo
 
 
 def _accept(st, mid, cand, sel, inst, time, out) -> None:
@@ -494,6 +516,7 @@ def run_action(st: RuntimeState, mid: int, action: Action, I: np.ndarray, T: np.
             v = values(expr, Env(st, I, mid, offset=T), I.shape[0])
             p = g.parameters
             st.params[pi, I] = np.clip(v, p.minimum[pi], p.maximum[pi])
+        parameters_changed(st)
     for e in action.sends:
         add_broadcast(st, I, T, e, ACTION, mid)
     if action.launch is not None:
