@@ -241,6 +241,100 @@ def test_weighted_clips_into_a_combine_equals_weighted_then_combine(dtype, parti
     bad[-1] = size
     assert not FF.weighted_clips(layout, masked, times, delta, has_delta, e, used, heavy, result, mask=mask,
                                  rows=bad, alpha=alpha, dead=dead)
+    # … tables cut to another mask of as many slots (they would give that mask's joints
+    # here), and cut tables without a mask
+    before = result.quats.copy()
+    other = MaskIndices(mask.floats, np.array([0, 1, 3]))
+    assert FF.clip_tables(groups, dtype, [(r.astype(np.float64), []) for r in rest], slots=other.quats) is not None
+    assert not FF.weighted_clips(layout, FF.mask_tables(tables, other.quats), times, delta, has_delta, e, used,
+                                 heavy, result, mask=mask, rows=rows, alpha=alpha, dead=dead)
+    assert not FF.weighted_clips(layout, masked, times, delta, has_delta, e, used, heavy, result, mask=other,
+                                 rows=rows, alpha=alpha, dead=dead)
+    np.testing.assert_array_equal(result.quats, before)
+    same = MaskIndices(mask.floats, mask.quats.copy())            # equal slots, another array: taken
+    assert FF.weighted_clips(layout, masked, times, delta, has_delta, e, used, heavy, result, mask=same,
+                             rows=rows, alpha=alpha, dead=dead)
+    if not partial:                                              # (a copy again: the same values)
+        np.testing.assert_array_equal(result.quats, want.quats)
+    narrow = new_pose(layout, batch, 3, dtype)
+    assert not FF.weighted_clips(layout, masked, times, delta, has_delta, e, used, heavy, narrow)
+
+
+@pytest.mark.parametrize("dtype", DTYPES)
+@pytest.mark.parametrize("partial", [False, True])
+def test_the_mask_kernel_samples_float_groups(dtype, partial):
+    """The mask kernel's float half with sampled float groups (a LINEAR group and a
+    constant one per clip, on masked and unmasked columns of linear and angle kind): the
+    masked columns are those of the whole mean (the unmasked kernel, rest values on dead
+    rows) copied in or dissolved in by alpha, bit for bit; unmasked columns keep the
+    base; and the whole mean's floats are numpy's (`blend.weighted` of the clips' floats
+    sampled by `graphrt.sampling`)."""
+    from graphrt.runtime import blend as RB
+    from graphrt.runtime.layout import MaskIndices
+    from graphrt.sampling import FloatPack
+    from test_fast_sampling import float_tracks
+    rng = np.random.default_rng(33)
+    layout = mixed_layout()
+    width, m = layout.num_quats, layout.num_floats
+    groups = [QuatPack.build(quat_tracks(key_times(kind, k, rng), I.LINEAR, width, rng), dtype=dtype).groups[0]
+              for kind, k in (("uniform", 3), ("irregular", 6), ("uniform", 31))]
+    mask = MaskIndices(np.array([1, 3, 4, 9, 10]), np.array([0, 2, 3]))
+    lin_cols, const_cols = np.array([1, 4, 6]), np.array([10, 2])        # masked and unmasked columns
+    floats, samplers = [], []
+    for k in range(3):
+        rest = random_pose(layout, 1, rng, dtype).floats[0].astype(np.float64)
+        keys = key_times("irregular" if k == 1 else "uniform", 4 + 3 * k, rng)
+        lin = FloatPack.build(float_tracks(keys, I.LINEAR, 3, rng), dtype=dtype)
+        const = FloatPack.build(float_tracks(keys[:1], I.LINEAR, 2, rng), dtype=dtype)
+        floats.append((rest, [(lin.groups[0], lin_cols), (const.groups[0], const_cols)]))
+        samplers.append((rest, lin, const))
+    tables = FF.clip_tables(groups, dtype, floats)
+    masked = FF.clip_tables(groups, dtype, floats, slots=mask.quats)
+    assert tables is not None and masked is not None
+    batch, size = 80, 110
+    times = np.stack([probe_times(np.asarray(g.segments.times), rng, batch)[:batch] for g in groups])
+    e, used, heavy = random_coefficients(rng, batch, 3, dtype, live=2)
+    dead = ~(e > 0).any(axis=1)
+    delta, has_delta = no_delta(3, batch)
+    whole = new_pose(layout, batch, width, dtype)
+    assert FF.weighted_clips(layout, tables, times, delta, has_delta, e, used, heavy, whole)
+    # numba against numpy: the clips' floats sampled by graphrt.sampling, then blend.weighted
+    poses = []
+    for k, (rest, lin, const) in enumerate(samplers):
+        f = np.tile(rest.astype(dtype), (batch, 1))
+        f[:, lin_cols] = lin.sample(times[k])
+        f[:, const_cols] = const.sample(times[k])
+        poses.append(Pose(f, np.tile(np.array([1.0, 0, 0, 0], dtype=dtype), (batch, width, 1))))
+    want_w, _ = RB.weighted(layout, poses, np.ones((batch, 3)), e.astype(np.float64))
+    live = ~dead
+    tol = dict(rtol=1e-12, atol=1e-12) if np.dtype(dtype) == np.float64 else dict(rtol=2e-6, atol=2e-5)
+    np.testing.assert_allclose(whole.floats[live], want_w.floats[live], **tol)
+    assert np.ptp(whole.floats[live][:, lin_cols], axis=0).min() > 0.01     # really sampled, not constant
+    # the mask kernel against the whole mean combined in
+    c = layout.constants(np.dtype(dtype))
+    whole.floats[dead], whole.quats[dead] = c["rest_floats"], c["rest_quats"].astype(dtype)
+    rows = np.sort(rng.choice(size, batch, replace=False)).astype(np.intp)
+    base = random_pose(layout, size, rng, dtype)
+    result = new_pose(layout, size, width, dtype)
+    result.floats[...], result.quats[...] = base.floats, base.quats
+    want = new_pose(layout, size, width, dtype)
+    want.floats[...], want.quats[...] = base.floats, base.quats
+    alpha = None
+    if partial:
+        alpha = np.zeros(size, dtype=dtype)
+        alpha[rows] = np.where(rng.random(batch) < 0.2, 1.0, rng.uniform(0, 1, batch))
+        part = new_pose(layout, size, width, dtype)
+        part.floats[rows], part.quats[rows] = whole.floats, whole.quats
+        assert FB.combine_part(layout, want, part, mask.floats, mask.quats, alpha)
+    else:
+        want.floats[rows[:, None], mask.floats] = whole.floats[:, mask.floats]
+        want.quats[rows[:, None], mask.quats] = whole.quats[:, mask.quats]
+    assert FF.weighted_clips(layout, masked, times, delta, has_delta, e, used, heavy, result, mask=mask,
+                             rows=rows, alpha=alpha, dead=dead)
+    np.testing.assert_array_equal(result.floats, want.floats)
+    np.testing.assert_array_equal(result.quats, want.quats)
+    unmasked = np.setdiff1d(np.arange(m), mask.floats)
+    np.testing.assert_array_equal(result.floats[:, unmasked], base.floats[:, unmasked])
 
 
 def test_clip_tables_decline_what_the_kernel_does_not_cover():

@@ -78,6 +78,9 @@ class ClipTables(NamedTuple):
     f_coff: np.ndarray
     f_tab: np.ndarray
     f_tab_off: np.ndarray
+    #: the quaternion slots the tables were cut to (`mask_tables`), None for all slots:
+    #: `weighted_clips` takes a mask only with the tables of that mask
+    slots: np.ndarray | None = None
 
 
 def _segment_arrays(plans) -> tuple[np.ndarray, ...]:
@@ -145,7 +148,7 @@ def mask_tables(tables: ClipTables, slots: np.ndarray) -> ClipTables:
                            inv_sin=np.ascontiguousarray(tables.inv_sin[:, slots]),
                            cot=np.ascontiguousarray(tables.cot[:, slots]),
                            q0=np.ascontiguousarray(tables.q0[:, :, slots]),
-                           q1=np.ascontiguousarray(tables.q1[:, :, slots]))
+                           q1=np.ascontiguousarray(tables.q1[:, :, slots]), slots=slots)
 
 
 @numba.njit(inline="always", **JIT)
@@ -429,7 +432,7 @@ def weighted_clips(layout: PoseLayout, tables: ClipTables, times: np.ndarray, de
 
     With `mask`, the blend space is the one part of a `combine`, `out` the combine's
     result (holding the base) and `tables` restricted to the mask's slots
-    (`mask_tables`): `blend.combine`'s step for the part is done here, on the mask's
+    (`mask_tables`; tables cut to other slots, or uncut, are declined): `blend.combine`'s step for the part is done here, on the mask's
     float columns and quaternion slots only (the others are never computed). Row r of
     the blend space is row ``rows[r]`` (intp (B,)) of `out`; `dead` (B,) marks its
     rest-pose rows. The masked columns are copied where `alpha` is None (α = 1 on every
@@ -458,12 +461,16 @@ def weighted_clips(layout: PoseLayout, tables: ClipTables, times: np.ndarray, de
     used = np.asarray(used, dtype=np.intp)
     has_delta = has_delta.astype(np.bool_)
     if mask is None:
-        if out.floats.shape[0] != batch or out.quats.shape[1] != width:
+        if out.floats.shape[0] != batch or out.quats.shape[1] != width or tables.slots is not None:
             return False
         _weighted_clips_kernel(tables, times, delta, has_delta, mover, e, used, heavy, lin, sca, period,
                                inv_period, has_angle, out.floats, _planes(out.quats))
         return True
     size = out.floats.shape[0]
+    # Tables cut to another mask of as many slots would give that mask's joints here.
+    cut = tables.slots
+    if cut is None or (cut is not mask.quats and not np.array_equal(cut, mask.quats)):
+        return False
     if (rows is None or dead is None or rows.shape != (batch,) or rows.dtype != np.intp
             or out.quats.shape[:2] != (size, layout.num_quats) or dead.shape != (batch,)
             or (alpha is not None and (alpha.shape != (size,) or alpha.dtype != dtype))
