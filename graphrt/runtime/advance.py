@@ -254,8 +254,10 @@ def advance_machine(st: RuntimeState, mid: int, rows: np.ndarray, start: np.ndar
                     passive: np.ndarray) -> None:
     """Advance the current state of machine `mid` (and its live fade source, passively)."""
     mach = st.graph.machines[mid]
-    cur = st.cur[mid, rows]
-    src = st.src[mid, rows]
+    if rows is st.all_idx:      # views, no gathers (only read here)
+        cur, src = st.cur[mid], st.src[mid]
+    else:
+        cur, src = st.cur[mid, rows], st.src[mid, rows]
     if cur.shape[0] == 1 or (cur == cur[0]).all():
         # One state for every row (always at N = 1): no gathers.
         advance_scope(st, mach.states[int(cur[0])].body, rows, start, passive)
@@ -395,7 +397,7 @@ def _group_rates(st: RuntimeState, gid: int, env: Env, n: int, plan: SyncPlan | 
         w = sync_weights(st, gid, env, n)
     total = w.sum(axis=1)
     if plan is not None and plan.unit_rate:
-        if plan.inverse is not None and (total > 0).all():
+        if plan.inverse is not None and total.min() > 0:       # (NaN: False, as (total > 0).all())
             # The common case in fewer numpy calls, the same operations: weights are ≥ 0
             # and every row weighs something, so the table's normalisation is w / total
             # and the member rates are dᵢ·(ŵ @ 1/d) (rate 1).

@@ -154,12 +154,12 @@ def frame_events(log: EventLog, t0: float, event_names: Sequence[str], state_nam
         return FrameEvents.empty(event_names, state_names)
     keep = (log.col("status") != DROPPED) & (log.col("tree") <= 0)
     idx = np.flatnonzero(keep)
-    inst = log.col("inst")[idx]
-    off = log.col("time")[idx]
-    order = np.lexsort((idx, off, inst))
-    idx = idx[order]
     c = log.cols
+    inst = c["inst"][idx]
     off = c["time"][idx]
-    return FrameEvents(c["inst"][idx].copy(), t0 + off, off.copy(), c["event"][idx].copy(),
-                       c["kind"][idx].copy(), c["source"][idx].copy(), c["state"][idx].copy(),
-                       event_names, state_names)
+    order = np.lexsort((idx, off, inst))
+    # Gathers by index are new arrays already: the frame owns them without copies.
+    idx = idx[order]
+    off = off[order]
+    return FrameEvents(inst[order], t0 + off, off, c["event"][idx], c["kind"][idx], c["source"][idx],
+                       c["state"][idx], event_names, state_names)

@@ -173,9 +173,10 @@ def end_of_update(st: RuntimeState) -> None:
         src = st.src[mc.index]
         fading = src != NO_SOURCE
         if fading.any():
-            st.fade_el[mc.index, fading] += dt
-            over = fading & (st.fade_el[mc.index] >= st.fade_dur[mc.index])
-            src[over] = NO_SOURCE
+            el = st.fade_el[mc.index]
+            np.add(el, dt, out=el, where=fading)      # in place: no gather and scatter
+            over = fading & (el >= st.fade_dur[mc.index])
+            np.copyto(src, NO_SOURCE, where=over)
         pool = st.snapshots[mc.index]
         if pool.in_use:
             pool.release(src == SNAPSHOT)
@@ -235,12 +236,13 @@ def event_transition(st: RuntimeState, mid: int, inst: np.ndarray, ev: np.ndarra
     table = mach.on_event
     cur = st.cur[mid, inst]
     out = np.full(inst.shape[0], -1, dtype=np.int64)
+    env = Env(st, inst, mid, offset=time)
     for rank in range(table.shape[2]):
         cand = table[cur, ev, rank]
         sel = (out < 0) & (cand >= 0)
         if not sel.any():
             break
-        _accept(st, mid, cand, sel, inst, time, out)
+        _accept(mach, cand, sel, env, out)
     return out
 
 
@@ -251,12 +253,13 @@ def when_transition(st: RuntimeState, mid: int, inst: np.ndarray, T: np.ndarray)
         return np.array([_when_one(st, mid, inst, T)], dtype=np.int64)
     cur = st.cur[mid, inst]
     out = np.full(inst.shape[0], -1, dtype=np.int64)
+    env = Env(st, inst, mid, offset=T)
     for rank in range(table.shape[1]):
         cand = table[cur, rank]
         sel = (out < 0) & (cand >= 0)
         if not np.count_nonzero(sel):
             break
-        _accept(st, mid, cand, sel, inst, T, out)
+        _accept(mach, cand, sel, env, out)
     return out
 
 
@@ -297,20 +300,21 @@ def _conditions_memo(env: Env, mach: Machine, candidates: list[int]) -> dict | N
     return memo
 
 
-def _accept(st, mid, cand, sel, inst, time, out) -> None:
-    """Set out[r] = cand[r] on selected rows whose transition's condition holds."""
-    mach = st.graph.machines[mid]
+def _accept(mach: Machine, cand: np.ndarray, sel: np.ndarray, env: Env, out: np.ndarray) -> None:
+    """Set out[r] = cand[r] on selected rows whose transition's condition holds. Each
+    candidate's condition is evaluated over all of `env`'s rows (every instance with its
+    own offset), not over the rows that have it as a candidate: expressions work value
+    by value, so those rows get the same values, and the gathers of rows, offsets and
+    parameters per candidate go (`env` is shared by the candidates and ranks)."""
     cs = cand[sel]
-    single = cs.shape[0] == 1
-    for t in (cs[0],) if single else distinct(cs):
-        r = np.flatnonzero(sel) if single else np.flatnonzero(sel & (cand == t))
-        tr = mach.transitions[int(t)]
-        if tr.when is None:
-            out[r] = t
-        else:
-            env = Env(st, inst[r], mid, offset=time[r])
-            ok = values(tr.when, env, r.shape[0]) != 0
-            out[r[ok]] = t
+    first = int(cs[0])
+    one = cs.shape[0] == 1 or (cs == first).all()
+    for t in (first,) if one else distinct(cs):
+        hit = sel if one else sel & (cand == t)
+        tr = mach.transitions[t]
+        if tr.when is not None:
+            hit = hit & (values(tr.when, env, out.shape[0]) != 0)
+        np.copyto(out, t, where=hit)
 
 
 def check_conditions(st: RuntimeState, mid: int, inst: np.ndarray, T: np.ndarray) -> None:
