@@ -232,3 +232,42 @@ def test_run_record_rebuilds_state_weights_from_the_trace():
         assert air[i] == pytest.approx(exact, abs=1 / 120 / fade + 1e-9)
         assert exact == pytest.approx(want, abs=0.1)
     assert ground[0] == 1.0 and ground[-1] == 0.0
+
+
+def test_plot_cli_refuses_bad_numbers_before_any_work(tmp_path, capsys):
+    """Review R6 A2/C2: `--frames 0`, `--fps 0`, `--duration 0/-2` are usage errors
+    (one line, exit 2), not a numpy error or a backwards plot."""
+    anim = str(GRAPHS / "clips" / "walk.anim")
+    graph = str(GRAPHS / "locomotion.yaml")
+    cases = [
+        ([anim, "--rig", str(RIG), "--pose", "--frames", "0"], "--frames must be at least 1"),
+        ([graph, "--pose", "--frames", "0"], "--frames must be at least 1"),
+        ([graph, "--fps", "0"], "--fps must be a positive number"),
+        ([anim, "--rig", str(RIG), "--duration", "-2"], "--duration must be a positive number"),
+        ([graph, "--duration", "0"], "--duration must be a positive number"),
+    ]
+    for argv, message in cases:
+        out = tmp_path / "x.png"
+        assert cli(["plot", *argv, "-o", str(out)]) == 2, argv
+        err = capsys.readouterr().err
+        assert message in err and "Traceback" not in err, (argv, err)
+        assert not out.exists()
+
+
+def test_plot_cli_channel_that_matches_nothing_is_an_input_problem(tmp_path, capsys):
+    """Review R6 C2: a `--channel` glob that matches no channel exits 1 naming close
+    channels, instead of writing an empty panel."""
+    anim = str(GRAPHS / "clips" / "walk.anim")
+    out = tmp_path / "c.png"
+    assert cli(["plot", anim, "--rig", str(RIG), "--channel", "knee_l.rxx", "-o", str(out)]) == 1
+    err = capsys.readouterr().err
+    assert "--channel 'knee_l.rxx' matches no channel of clip" in err
+    assert "'knee_l.rx'" in err                      # the close name to write
+    assert not out.exists()
+    assert cli(["plot", anim, "--channel", "nope*", "-o", str(out)]) == 1
+    assert "channels: channel0, channel1" in capsys.readouterr().err   # no rig: the names it has
+    # one good pattern among several still needs every pattern to match
+    assert cli(["plot", anim, "--rig", str(RIG), "--channel", "knee_*", "--channel", "nope*",
+                "-o", str(out)]) == 1
+    assert cli(["plot", anim, "--rig", str(RIG), "--channel", "knee_*", "-o", str(out)]) == 0
+    png_size(out)

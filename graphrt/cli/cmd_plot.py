@@ -13,12 +13,15 @@ figures instead: `--frames` evenly spaced frames, front and side views (`--views
 A `.anim` needs `--rig` for names and for `--pose`; BVH and glTF files carry their rig.
 
 Needs matplotlib (`pip install 'graphrt[plot]'`). Exit codes: 0 written, 1 a bad
-input file or graph (diagnostics on stderr) or matplotlib missing, 2 usage.
+input file or graph (diagnostics on stderr), a `--channel` that matches nothing or
+matplotlib missing, 2 usage (also `--frames` below 1, `--fps`/`--duration` not positive).
 """
 from __future__ import annotations
 
 import argparse
+import math
 import sys
+from fnmatch import fnmatchcase
 from pathlib import Path
 
 from graphrt.diagnostics import GraphrtError
@@ -76,8 +79,36 @@ def _parse_events(items: list[str]) -> list[tuple[float, str]]:
 
 
 class _InputProblem(Exception):
-    """An unknown parameter or event, or a value the parameter refuses: a problem in the
-    input (exit 1), as for `graphrt run`."""
+    """An unknown parameter or event, a value the parameter refuses, a `--channel` that
+    matches nothing: a problem in the input (exit 1), as for `graphrt run`."""
+
+
+def _number_problem(args: argparse.Namespace) -> str | None:
+    """The usage error in the numeric options, or None: checked before any file is read,
+    so `--frames 0` or `--fps 0` is one line, not an error from deep in numpy."""
+    if args.frames < 1:
+        return "--frames must be at least 1"
+    if not (args.fps > 0 and math.isfinite(args.fps)):
+        return "--fps must be a positive number"
+    if args.duration is not None and not (args.duration > 0 and math.isfinite(args.duration)):
+        return "--duration must be a positive number of seconds"
+    if args.start is not None and not math.isfinite(args.start):
+        return "--start must be a number of seconds"
+    return None
+
+
+def _check_channels(patterns: list[str] | None, clip) -> None:
+    """Every `--channel GLOB` must match a channel of the clip: a pattern that matches
+    nothing would draw an empty panel, so it is an input problem with the names to pick."""
+    names = list(clip.float_names) + list(clip.quat_names)
+    for pattern in patterns or ():
+        if any(fnmatchcase(n, pattern) for n in names):
+            continue
+        import difflib
+        close = difflib.get_close_matches(pattern, names, n=3)
+        hint = f"did you mean {', '.join(repr(c) for c in close)}?" if close else \
+            "channels: " + ", ".join(names[:8]) + (f" … ({len(names)} in all)" if len(names) > 8 else "")
+        raise _InputProblem(f"--channel {pattern!r} matches no channel of clip '{clip.name}' ({hint})")
 
 
 def _check_run_inputs(graph, sets: dict, events: list) -> None:
@@ -104,6 +135,10 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.output) if args.output else Path(source.stem + (".pose" if args.pose else "") + ".png")
     if out.suffix.lower() != ".png":
         print(f"graphrt: error: plots are PNG files, not '{out.name}'", file=sys.stderr)
+        return 2
+    problem = _number_problem(args)
+    if problem:
+        print(f"graphrt: error: {problem}", file=sys.stderr)
         return 2
     views = tuple(v.strip() for v in args.views.split(",") if v.strip())
     try:
@@ -142,6 +177,7 @@ def _plot_clip(args: argparse.Namespace, source: Path, out: Path, views: tuple[s
     if args.animation is not None:
         clip_options["animation"] = int(args.animation) if args.animation.isdigit() else args.animation
     clip = graphrt.load_clip(source, rig=rig, **clip_options)
+    _check_channels(args.channel, clip)
     if args.pose:
         if rig is None:
             raise ValueError("--pose on an .anim clip needs --rig FILE.skel")

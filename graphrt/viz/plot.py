@@ -144,6 +144,8 @@ def record_run(graph: Any, *, duration: float, fps: float = 60.0, sets: Mapping[
 
     `events` are (time, name): each is sent before the first update that starts at or
     after time − 1e-9 (the design's rule for `--event`)."""
+    if not fps > 0:
+        raise ValueError("fps must be positive")
     crowd = graph.instantiate(1)
     for name, value in (sets or {}).items():
         crowd.set(name, value)

@@ -150,6 +150,8 @@ def draw_clip_frames(rig: Rig, clip, path: str | Path, *, frames: int = 6, start
                      end: float | None = None, views: Sequence[str] = ("front", "side"), **kwargs) -> Path:
     """Stick figures of `frames` evenly spaced times of a clip, first and last included
     (its range by default)."""
+    if frames < 1:
+        raise ValueError("frames must be at least 1")
     t0 = clip.start if start is None else start
     t1 = clip.end if end is None else end
     times = t0 + (t1 - t0) * np.arange(frames) / max(frames - 1, 1)
@@ -166,6 +168,10 @@ def run_frames(graph, path: str | Path, *, duration: float, fps: float = 60.0, s
 
     `events` are (time, name), sent before the first update that starts at or after
     time − 1e-9, as `graphrt run --event` does."""
+    if frames < 1:
+        raise ValueError("frames must be at least 1")
+    if not fps > 0:
+        raise ValueError("fps must be positive")
     crowd = graph.instantiate(1)
     for name, value in (sets or {}).items():
         crowd.set(name, value)
