@@ -437,3 +437,27 @@ def test_a_200_node_document_reads_with_a_mark_for_every_node():
     for name in result.document.nodes:
         mark = result.marks.key(("nodes", name))
         assert lines[mark.line - 1][mark.column - 1:].startswith(f"{name}:")
+
+
+def test_yaml11_booleans_get_a_hint_and_a_bool_default_expects_only_a_boolean():
+    """Review R6 C11: `yes`/`on` where a boolean goes say why they are strings; a bool
+    parameter's default is not offered 'an integer or a number'."""
+    result = read_document(textwrap.dedent("""\
+        graphrt: 1
+        parameters:
+          armed: {type: bool, default: yes}
+          level: {type: float, default: on}
+        nodes:
+          a: {type: pose, rest: true}
+          b: {type: mirror, input: a}
+          o: {type: dissolve, a: a, b: b, t: 0.5, sync: no}
+        output: o
+        """), filename="g.yaml")
+    got = {d.line: (d.code, d.message, d.hint) for d in result.diagnostics}
+    assert got[3] == ("wrong-type", "`default`: expected true or false, got the string 'yes'",
+                      "the format reads YAML 1.2, where 'yes' is a string, not a boolean as in YAML 1.1: "
+                      "write true or false")
+    assert got[4][1] == "`default`: expected true or false, an integer or a number, got the string 'on'"
+    assert "YAML 1.2, where 'on' is a string" in got[4][2]
+    assert got[8][1] == "`sync`: expected true or false, got the string 'no'" and "YAML 1.1" in got[8][2]
+    assert set(got) == {3, 4, 8}

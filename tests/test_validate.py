@@ -389,3 +389,32 @@ output: p
     assert [(d.code, d.line, d.path) for d in result.diagnostics] == [
         ("unknown-channel", 5, ("rig", "joints", "spine", "rest", "ry")),
         ("unknown-joint", 7, ("rig", "floats", "extra", "joint"))]
+
+
+def test_a_missing_file_suggests_the_reference_to_write_never_a_folder(tmp_path):
+    """Review R6 C7: the did-you-mean of `file-missing` keeps the reference's folders
+    ('clips/walk.anim', not 'walk.anim') and names files only ('rigs' is a folder)."""
+    (tmp_path / "clips").mkdir()
+    (tmp_path / "rigs").mkdir()
+    shutil.copy(ASSETS / "walk.anim", tmp_path / "clips" / "walk.anim")
+    doc = tmp_path / "g.yaml"
+    doc.write_text("graphrt: 1\nrig: rig.skel\nclips:\n  walk: {source: clips/wlk.anim}\n"
+                   "nodes:\n  a: {type: clip, clip: walk}\noutput: a\n")
+    hints = {d.line: d.hint for d in validate_file(doc).diagnostics if d.code == "file-missing"}
+    assert hints == {2: None, 4: "did you mean 'clips/walk.anim'?"}
+
+
+def test_a_rig_key_naming_a_clip_and_a_clip_naming_a_rig_say_so_in_document_words(tmp_path):
+    """Review R6 C10: not the loader's Python advice ('use load_clip for .anim files')."""
+    shutil.copy(ASSETS / "walk.anim", tmp_path / "walk.anim")
+    shutil.copy(ASSETS / "tiny.skel", tmp_path / "tiny.skel")
+    doc = tmp_path / "g.yaml"
+    doc.write_text("graphrt: 1\nrig: walk.anim\nclips:\n  walk: {source: tiny.skel}\n"
+                   "nodes:\n  a: {type: clip, clip: walk}\noutput: a\n")
+    got = [(d.code, d.line, d.message, d.hint) for d in validate_file(doc).diagnostics]
+    assert got == [
+        ("asset-unreadable", 2, "`rig:` names 'walk.anim', a clip file; a rig comes from a .skel, .bvh, .gltf or "
+         ".glb file", "list walk.anim under `clips:` and name the rig it was made for under `rig:`"),
+        ("asset-unreadable", 4, "clip 'walk' names 'tiny.skel', a rig file; clips come from .anim, .bvh, .gltf or "
+         ".glb files", "name tiny.skel under `rig:`")]
+    assert not any("load_" in (m or "") + (h or "") for _c, _l, m, h in got)

@@ -84,22 +84,27 @@ def resolve_reference(reference: str, roots: AssetRoots) -> Resolved:
             f"allowed: {roots.describe()}; add one with --root DIR"))
     if not resolved.exists():
         return Resolved(reference, None, ("file-missing", f"no such file: '{reference}'",
-                                          _near_miss(resolved)))
+                                          _near_miss(reference, resolved)))
     if not resolved.is_file():
         return Resolved(reference, None, ("asset-unreadable", f"'{reference}' is not a regular file", None))
     return Resolved(reference, resolved)
 
 
-def _near_miss(missing: Path) -> str | None:
-    """'did you mean ...' among the files of the folder the reference points into."""
+def _near_miss(reference: str, missing: Path) -> str | None:
+    """'did you mean ...' among the files (not folders: a reference names a file) of the
+    folder the reference points into, written as the reference is, folders included, so
+    the suggestion is the string to put in the document."""
     import difflib
     folder = missing.parent
     try:
-        names = [p.name for p in folder.iterdir()] if folder.is_dir() else []
+        names = [p.name for p in folder.iterdir() if p.is_file()] if folder.is_dir() else []
     except OSError:
         return None
     close = difflib.get_close_matches(missing.name, names, n=1, cutoff=0.6)
-    return f"did you mean '{close[0]}'?" if close else None
+    if not close:
+        return None
+    head, sep, _name = reference.replace("\\", "/").rpartition("/")
+    return f"did you mean '{head}{sep}{close[0]}'?"
 
 
 # -- the cache --------------------------------------------------------------------------------

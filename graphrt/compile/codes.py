@@ -107,6 +107,11 @@ SEMANTIC_CODES: dict[str, CodeInfo] = {c.code: c for c in (
        "a marker the clip lacks)",
        "stand: {clip: stand}   # loops\n- {from: stand, on: END, to: walk}",
        "give the state's player `end: event`, or wait for another event"),
+    _c("needs-mover", WARNING,
+       "a transition waits for NEAR_GROUND or HIT_WALL, or a state has a `launch:`, but the "
+       "document has no `mover:` (HIT_WALL: a mover without `walls:`), so the event never comes",
+       "- {from: float, on: NEAR_GROUND, to: land}   # and no mover: block",
+       "add a `mover:` block, or list the event under `events:` if the host sends it"),
     _c("event-unhandled", WARNING, "a declared or sent event triggers no transition anywhere",
        "events: [JUMP_PRESS, WAVE]   # nothing has on: WAVE",
        "add a transition on it or drop it from `events:`"),
@@ -132,6 +137,11 @@ SEMANTIC_CODES: dict[str, CodeInfo] = {c.code: c for c in (
     _c("clip-range", ERROR, "a clip's `range: [a, b]` is empty or reaches outside the clip",
        "walk: {source: clips/walk.anim, range: [0.5, 9.0]}   # the clip ends at 1.0",
        "cut inside the clip's own range (graphrt inspect FILE shows it)"),
+    _c("time-outside-clip", ERROR,
+       "a clip's marker, clip event or sync offset time lies outside 0 … its duration (times "
+       "count from the clip's start; for a cut, from the start of its `range`)",
+       "walk: {source: clips/walk.anim, markers: {step: [5.0]}}   # walk lasts 1.05 s",
+       "give a time between 0 and the clip's duration (a cut's: b - a)"),
     _c("clip-unknown-channel", ERROR, "a clip animates channels the rig lacks",
        "walk: {source: clips/other_rig_walk.bvh}", "use a clip made for this rig"),
     _c("clip-missing-channel", WARNING, "a clip has no track for some channels of the rig (they keep the rest pose)",

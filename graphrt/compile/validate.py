@@ -603,6 +603,39 @@ class _Checker:
                 self.check_ways_out(mname, machine, mpath, live, sends)
         if events_complete:
             self.check_unhandled(handled)
+        self.check_mover_events()
+
+    def check_mover_events(self) -> None:
+        """NEAR_GROUND and HIT_WALL come from the mover (or the host's own physics), and
+        `launch:` sets the mover's vertical speed: without a `mover:` (HIT_WALL: without
+        walls) a transition waiting for them never fires and a launch does nothing, so
+        the machine stays where it is (the lecture's converted jump hangs in `float`).
+        A warning, not an error: a host that sends the event itself declares it under
+        `events:`, which silences the warning for that event."""
+        if self.touched(("mover",)):
+            return
+        mover = self.doc.mover
+        from_host = set(self.doc.events) | self.sent_by_actions()
+        missing = {"NEAR_GROUND": mover is None, "HIT_WALL": mover is None or not mover.walls}
+        for mname, machine in self.doc.machines.items():
+            mpath = ("machines", mname)
+            for i, tr in enumerate(machine.transitions):
+                if tr.on in missing and missing[tr.on] and tr.on not in from_host:
+                    why = "has no `mover:`" if mover is None else "has a `mover:` without `walls:`"
+                    fix = "add a `mover:` block as docs/mover.md shows" if mover is None else \
+                        "add `walls:` to the mover"
+                    self.report("needs-mover", f"the transition waits for {tr.on}, which only the mover or "
+                                f"the host sends, but the document {why}", mpath + ("transitions", i, "on"),
+                                hint=f"{fix}, or list {tr.on} under `events:` if the host sends it")
+            if mover is not None:
+                continue
+            for sname, st in machine.states.items():
+                for prefix, action in (("on_enter", st.on_enter), ("on_exit", st.on_exit)):
+                    if action is not None and action.launch is not None:
+                        self.report("needs-mover", f"state '{sname}' launches, but the document has no "
+                                    "`mover:`, and `launch:` sets the mover's upward speed: it does nothing",
+                                    mpath + ("states", sname, prefix, "launch"), key=True,
+                                    hint="add a `mover:` block as docs/mover.md shows, or remove the launch")
 
     def never_sent_hint(self, tr: m.TransitionSpec, states: dict[str, m.StateSpec]) -> str | None:
         st = states.get(tr.from_)
@@ -781,6 +814,9 @@ class _Checker:
                 channel_fallback()
                 return None
             inner = exc.errors[0] if exc.errors else None
+            if inner is not None and inner.code == "format-unsupported":
+                self.report_wrong_kind(resolved, path)
+                return None
             where = ""
             if inner is not None and inner.line:
                 where = f" (line {inner.line}:{inner.column or 1})"
@@ -792,6 +828,22 @@ class _Checker:
         except Exception as exc:  # a loader bug must not become a traceback for the user
             self.report("asset-unreadable", f"cannot read '{resolved.name}': {type(exc).__name__}: {exc}", path)
         return None
+
+    def report_wrong_kind(self, resolved: Path, path: tuple) -> None:
+        """A rig or clip key names a file of the other kind (`rig: walk.anim`, a `.skel`
+        under `clips:`): say it in the document's words, not the loader's Python ones."""
+        suffix = resolved.suffix.lower()
+        kind = {".anim": "a clip file", ".skel": "a rig file", ".skin": "a skin file (a mesh's joint weights, "
+                "which graph documents do not use)"}.get(suffix, f"a {suffix} file")
+        if path[0] == "rig":
+            message = f"`rig:` names '{resolved.name}', {kind}; a rig comes from a .skel, .bvh, .gltf or .glb file"
+            hint = (f"list {resolved.name} under `clips:` and name the rig it was made for under `rig:`"
+                    if suffix == ".anim" else "name a .skel, .bvh, .gltf or .glb file")
+        else:
+            message = (f"clip '{path[1]}' names '{resolved.name}', {kind}; clips come from .anim, .bvh, .gltf "
+                       "or .glb files")
+            hint = f"name {resolved.name} under `rig:`" if suffix == ".skel" else "name a clip file"
+        self.report("asset-unreadable", message, path, hint=hint)
 
     def load_clips(self) -> None:
         rig = self.rig
@@ -831,8 +883,36 @@ class _Checker:
                 if not a < b or a < lo - 1e-9 or b > hi + 1e-9:
                     self.report("clip-range", f"range [{a:g}, {b:g}] is not inside clip '{name}' "
                                 f"[{lo:g}, {hi:g}] (or is empty)", ("clips", name, "range"))
+                else:
+                    self.check_clip_times(name, c, b - a, cut_start=a)
+            else:
+                self.check_clip_times(name, c, clip.end - clip.start)
             if rig is not None:
                 self.check_clip_channels(name, clip, rig, rig_names)
+
+    def check_clip_times(self, name: str, c: m.ClipSpec, duration: float, cut_start: float | None = None) -> None:
+        """Marker, clip-event and sync-offset times lie in 0 … duration: they are seconds
+        from the start of the clip as played (for a cut, from `range[0]`). A time outside
+        would be wrapped by a looping player and never reached by one that stops, so one
+        document would behave differently by end mode."""
+        times = [(f"marker '{k}'", ("clips", name, "markers", k, i), t)
+                 for k, ts in c.markers.items() for i, t in enumerate(ts)]
+        times += [(f"clip event '{k}'", ("clips", name, "events", k, i), t)
+                  for k, ts in c.events.items() for i, t in enumerate(ts)]
+        if c.sync is not None:
+            times.append(("the sync offset", ("clips", name, "sync", "offset"), c.sync.offset))
+        what = "cut" if cut_start is not None else "clip"
+        for label, path, t in times:
+            if -1e-9 <= t <= duration + 1e-9:
+                continue
+            if cut_start is None:
+                hint = "times count from the clip's start; `graphrt inspect FILE` shows its range"
+            elif cut_start <= t <= cut_start + duration + 1e-9:       # written in source time?
+                hint = f"times of a cut count from its start: source time {t:g} s is {t - cut_start:g} s here"
+            else:
+                hint = f"times of a cut count from its start: source time {cut_start:g} s is 0 s here"
+            self.report("time-outside-clip", f"{label} at {t:g} s is outside {what} '{name}', which runs "
+                        f"0 … {duration:g} s", path, hint=hint)
 
     def check_clip_channels(self, name: str, clip: Clip, rig: Rig, rig_names: set[str]) -> None:
         tracked = [t.name for t in clip.float_tracks] + [t.name for t in clip.quat_tracks]

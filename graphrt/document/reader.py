@@ -409,10 +409,26 @@ def _diagnose_union(union_path: tuple, items: list[_Located], data: Any, marks: 
         word = _expected_word(item.error)
         if word and word not in words:
             words.append(word)
+    parent = _value_at(data, union_path[:-1]) if union_path else None
+    if union_path[-1:] == ("default",) and isinstance(parent, dict) and parent.get("type") == "bool":
+        words = ["true or false"]          # a bool parameter's default: the numbers are noise
     mark = marks.locate(union_path)
     key = _last_key(union_path)
     return [Diagnostic("wrong-type", f"{key}expected {_join_or(words)}, got {_describe(value)}",
-                       file=file, line=mark.line, column=mark.column, path=union_path)]
+                       file=file, line=mark.line, column=mark.column, path=union_path,
+                       hint=_yaml11_hint(value, words))]
+
+
+# YAML 1.1 read these words as booleans; the format's YAML 1.2 core schema reads strings.
+_YAML11_BOOLS = {"yes", "no", "on", "off", "y", "n"}
+
+
+def _yaml11_hint(value: Any, words: list[str]) -> str | None:
+    """For `yes`/`no`/`on`/`off` where a boolean goes: why it is a string here."""
+    if isinstance(value, str) and value.lower() in _YAML11_BOOLS and "true or false" in words:
+        return (f"the format reads YAML 1.2, where {value!r} is a string, not a boolean as in YAML 1.1: "
+                "write true or false")
+    return None
 
 
 # YAML 1.1's merge key: the 1.2 core schema the format uses reads it as the plain key "<<",
@@ -488,7 +504,7 @@ def _diagnose(item: _Located, data: Any, marks: Marks, file: str | None) -> Diag
             expected = "a file path or a mapping ({source: …} or an inline rig {joints: …})"
         return Diagnostic("wrong-type", f"{key}expected {expected}, got "
                                         f"{_describe(value)}", file=file, line=mark.line,
-                          column=mark.column, path=path)
+                          column=mark.column, path=path, hint=_yaml11_hint(value, [expected]))
     return Diagnostic("bad-value", f"{key}{_constraint_message(err)}", file=file,
                       line=mark.line, column=mark.column, path=path)
 
