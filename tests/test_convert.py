@@ -59,11 +59,17 @@ def test_the_complex_jump_converts_to_a_document_that_validates(capsys, jump_ass
     text, rig, clips = jump_assets
     out = tmp_path / "out" / "jump.yaml"
     code = main(["convert", str(text), "--rig", str(rig), "--clips", str(clips), "-o", str(out)])
-    assert code == 0, capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert code == 0, err
     written = out.read_text()
     assert written.startswith("# yaml-language-server: $schema=")
     result = validate_file(out, [tmp_path])
-    assert result.valid and result.diagnostics == [], [d.format() for d in result.diagnostics]
+    # valid, but 'float' waits for NEAR_GROUND, which only a mover sends (review R6 A3):
+    # the warning is printed by convert and the file's header says what to add
+    assert result.valid and [(d.code, d.line) for d in result.diagnostics] == [("needs-mover", 38)], \
+        [d.format() for d in result.diagnostics]
+    assert f"{out}:38:27: warning[needs-mover]: the transition waits for NEAR_GROUND" in err
+    assert "# 'float' waits for NEAR_GROUND, which the mover sends: add a `mover:` block" in written
     doc = result.document
     machine = doc.machines["jump"]
     assert machine.initial == "stand" and list(machine.states) == STATES
@@ -83,11 +89,14 @@ def test_the_complex_jump_converts_to_a_document_that_validates(capsys, jump_ass
 def test_without_rig_and_clips_the_document_has_placeholders(capsys, jump_assets, tmp_path: Path):
     text, _rig, _clips = jump_assets
     assert main(["convert", str(text)]) == 0
-    written = capsys.readouterr().out
+    written, err = capsys.readouterr()
     read = read_document(written, filename=str(tmp_path / "jump.yaml"))
     assert read.ok, [d.format() for d in read.diagnostics]
     assert read.document.rig == "rig.skel" and read.document.clips["float"].source == "clips/float.anim"
     assert "graphrt convert jump.txt --rig RIG --clips DIR" in written
+    assert "# 'float' waits for NEAR_GROUND, which the mover sends" in written
+    # a template is not checked against its placeholder files, but its warnings show
+    assert "<stdout>:40:27: warning[needs-mover]" in err and "file-missing" not in err
 
 
 def test_missing_clips_are_all_named(capsys, jump_assets, tmp_path: Path):
@@ -146,3 +155,24 @@ def test_usage_and_input_errors(capsys, tmp_path: Path):
     assert main(["convert", str(tmp_path / "m.txt")]) == 1
     assert f"{tmp_path / 'm.txt'}:1:5: error[textform-syntax]" in capsys.readouterr().err
     assert main(["convert", str(tmp_path / "m.txt"), "--rig", str(tmp_path / "none.skel")]) == 2
+
+
+def test_a_modeline_to_a_missing_schema_says_how_to_write_it(capsys, jump_assets, tmp_path: Path,
+                                                             monkeypatch: pytest.MonkeyPatch):
+    """Review R6 B1: an installed graphrt (no schema file beside it) and no repository
+    schema above the output: the modeline names schemas/graph.schema.json beside the
+    output, and convert says which `graphrt schema -o` makes that file."""
+    text, _rig, _clips = jump_assets
+    monkeypatch.chdir(tmp_path)
+    from graphrt.document import textform
+    monkeypatch.setattr(textform, "schema_reference", lambda output: "schemas/graph.schema.json")
+    out = tmp_path / "made" / "jump.yaml"
+    assert main(["convert", str(text), "-o", str(out)]) == 0
+    assert out.read_text().startswith("# yaml-language-server: $schema=schemas/graph.schema.json\n")
+    err = capsys.readouterr().err
+    assert "`graphrt schema -o made/schemas/graph.schema.json` writes it" in err
+    assert main(["schema", "-o", "made/schemas/graph.schema.json"]) == 0      # makes the folder too
+    assert (tmp_path / "made" / "schemas" / "graph.schema.json").is_file()
+    capsys.readouterr()
+    assert main(["convert", str(text), "-o", str(out)]) == 0
+    assert "graphrt schema" not in capsys.readouterr().err

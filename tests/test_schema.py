@@ -123,4 +123,9 @@ def test_cli_writes_the_schema(tmp_path, capsys):
     out = tmp_path / "s.json"
     assert cli(["schema", "-o", str(out)]) == 0
     assert out.read_text(encoding="utf-8") == schema_text()
-    assert cli(["schema", "-o", str(tmp_path / "no" / "such" / "dir.json")]) == 1
+    # a missing folder is made (as `graphrt run --out` does; review R6 D2) ...
+    deep = tmp_path / "no" / "such" / "dir.json"
+    assert cli(["schema", "-o", str(deep)]) == 0 and deep.read_text(encoding="utf-8") == schema_text()
+    # ... a path through a file cannot be
+    assert cli(["schema", "-o", str(out / "x.json")]) == 1
+    assert "graphrt schema: cannot write" in capsys.readouterr().err

@@ -2,12 +2,15 @@
 
 Turns the lecture's text form of a state machine into a graph document (rules in
 `graphrt.document.textform`). With `--rig` and `--clips` the document is complete and
-is validated before it is written; without them it carries placeholder paths.
+is validated before it is written; without them it carries placeholder paths. Warnings
+of the converted document (a machine that waits for NEAR_GROUND needs a `mover:`) go to
+standard error either way.
 Exit 0 written, 1 a problem in the input (syntax, missing clips, invalid result), 2 usage.
 """
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from pathlib import Path
 
@@ -53,16 +56,23 @@ def run(args: argparse.Namespace) -> int:
         return 1
     doc = textform.to_document(machine, rig=rig_ref, clips=clip_refs)
     complete = rig_ref is not None and clip_refs is not None
-    header = None if complete else (
+    notes = [] if complete else [
         f"Converted from {source.name} by graphrt convert. The rig and clip paths are placeholders:\n"
-        f"fill them in, or run `graphrt convert {source.name} --rig RIG --clips DIR`.")
-    text = textform.dump_yaml(doc, schema_ref=textform.schema_reference(output), header=header)
-    if complete:
-        problems = _validate(text, output, out_dir)
-        if problems is not None:
-            for line in problems:
-                print(line, file=sys.stderr)
-            return 1
+        f"fill them in, or run `graphrt convert {source.name} --rig RIG --clips DIR`."]
+    mover = textform.mover_note(machine)
+    if mover:
+        notes.append(mover)
+    header = "\n".join(notes) or None
+    schema_ref = textform.schema_reference(output)
+    text = textform.dump_yaml(doc, schema_ref=schema_ref, header=header)
+    errors, warnings = _validate(text, output, out_dir, load_assets=complete)
+    if complete and errors:
+        print("graphrt convert: the converted document does not validate:", file=sys.stderr)
+        for d in errors:
+            print(d.format(), file=sys.stderr)
+        return 1
+    for d in warnings:              # e.g. needs-mover: the lecture's jump waits for NEAR_GROUND
+        print(d.format(), file=sys.stderr)
     if output is None:
         sys.stdout.write(text)
     else:
@@ -71,6 +81,7 @@ def run(args: argparse.Namespace) -> int:
             output.write_text(text, encoding="utf-8")
         except OSError as exc:
             return _fail(f"cannot write {output}: {exc.strerror or exc}", 1)
+    _note_missing_schema(schema_ref, out_dir)
     outside = [r for r in [rig_ref, *(clip_refs or {}).values()] if r and (r.startswith("../") or r.startswith("/"))]
     if outside:
         print(f"graphrt convert: note: {len(outside)} file(s) lie outside the output's folder; "
@@ -78,13 +89,24 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _validate(text: str, output: Path | None, out_dir: Path) -> list[str] | None:
-    """Errors of the converted document (None when valid). Files outside the output
-    folder are allowed here: the user named them on the command line."""
+def _validate(text: str, output: Path | None, out_dir: Path, *, load_assets: bool):
+    """(errors, warnings) of the converted document. Files outside the output folder are
+    allowed here: the user named them on the command line. A template (placeholder
+    paths) is checked without its assets: its errors are the missing files, expected;
+    its warnings still count."""
     from ..compile.validate import validate_text
-    name = str(output) if output else str(out_dir / "<converted>.yaml")
-    result = validate_text(text, file=name, base_dir=out_dir, roots=("/",))
-    errors = [d for d in result.diagnostics if d.is_error]
-    if not errors:
-        return None
-    return ["graphrt convert: the converted document does not validate:"] + [d.format() for d in errors]
+    name = str(output) if output else "<stdout>"
+    result = validate_text(text, file=name, base_dir=out_dir, roots=("/",), load_assets=load_assets)
+    return result.errors, result.warnings
+
+
+def _note_missing_schema(schema_ref: str, out_dir: Path) -> None:
+    """The modeline's last fallback names `schemas/graph.schema.json` beside the output
+    (no repository schema above it, and an installed graphrt carries no schema file):
+    say how to make the file the modeline points at, so editors can check the YAML."""
+    if (out_dir / schema_ref).is_file():
+        return
+    target = os.path.relpath(out_dir / schema_ref)
+    print(f"graphrt convert: note: the modeline points at {schema_ref} beside the output, which does not "
+          f"exist; `graphrt schema -o {target}` writes it (editors with the YAML language server then "
+          "complete and check the document)", file=sys.stderr)

@@ -20,6 +20,8 @@ def run(args: argparse.Namespace) -> int:
         sys.stdout.write(text)
         return 0
     try:
+        # as `graphrt run --out` and `convert -o`: the folder is made when missing
+        Path(args.output).parent.mkdir(parents=True, exist_ok=True)
         Path(args.output).write_text(text, encoding="utf-8")
     except OSError as exc:
         print(f"graphrt schema: cannot write {args.output}: {exc.strerror or exc}", file=sys.stderr)

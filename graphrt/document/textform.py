@@ -29,7 +29,9 @@ Writing rules (`to_document`, `write_yaml`):
   written document always validates. Without them, placeholder paths ``rig.skel`` and
   ``clips/<state>.anim`` are written for the user to fill in.
 - YAML output starts with the editor modeline
-  ``# yaml-language-server: $schema=<path of schemas/graph.schema.json>``.
+  ``# yaml-language-server: $schema=<path of schemas/graph.schema.json>``;
+- a machine that waits for NEAR_GROUND or HIT_WALL gets a comment at the top saying
+  that it needs a ``mover:`` (`mover_note`), which the text form cannot say.
 """
 from __future__ import annotations
 
@@ -44,6 +46,7 @@ from typing import Mapping
 from ..diagnostics import Diagnostic, GraphError
 
 BUILTIN_EVENTS = ("END", "NEAR_GROUND", "HIT_WALL")
+MOVER_EVENTS = ("NEAR_GROUND", "HIT_WALL")      # sent by the document's `mover:`
 CLIP_SUFFIXES = (".anim", ".bvh", ".gltf", ".glb")
 
 _TOKEN = re.compile(r"(?:#|//)[^\n]*|[{}]|[^\s{}]+")
@@ -88,6 +91,19 @@ class TextMachine:
                 if t.event not in BUILTIN_EVENTS:
                     seen.setdefault(t.event)
         return list(seen)
+
+
+def mover_note(machine: TextMachine) -> str | None:
+    """What the text form cannot say but the machine needs, or None: NEAR_GROUND and
+    HIT_WALL are sent by a `mover:` (and a jump needs a `launch:`), which the text form
+    has no words for, so without an edit the converted machine waits there forever."""
+    waiting = [(s.name, t.event) for s in machine.states for t in s.transitions if t.event in MOVER_EVENTS]
+    if not waiting:
+        return None
+    where = ", ".join(f"'{state}' waits for {event}" for state, event in waiting)
+    return (f"{where}, which the mover sends: add a `mover:` block (and `on_enter: {{launch: SPEED}}`\n"
+            "on the state that leaves the ground) as docs/mover.md and graphs/complex_jump.yaml show;\n"
+            "until then the machine stays in that state.")
 
 
 class MissingClips(GraphError):
