@@ -87,3 +87,29 @@ def test_inspect_a_folder_or_a_graph_document_says_what_it_is(tmp_path, capsys):
     assert main(["inspect", str(doc)]) == 1
     err = capsys.readouterr().err
     assert "error[format-unknown]" in err and "graphrt validate" in err
+
+
+def test_inspect_anim_with_the_wrong_rig_is_the_anim_rig_error(capsys):
+    """Review R6 A4: `inspect X.anim --rig WRONG.skel` refuses the pair with the same
+    diagnostic as `plot` and `load_clip`, instead of silently naming channels channelN."""
+    anim, tube = shared_file("anim/wasp_walk.anim"), shared_file("anim/tube.skel")
+    assert main(["inspect", str(anim), "--rig", str(tube)]) == 1
+    captured = capsys.readouterr()
+    assert captured.out == ""
+    assert f"{anim}:" in captured.err and "error[anim-rig]" in captured.err
+    assert "the clip has 72 channels but rig 'tube' has 9 floats" in captured.err
+    assert main(["plot", str(anim), "--rig", str(tube), "-o", "/nonexistent/x.png"]) == 1
+    plot_err = capsys.readouterr().err
+    assert plot_err.strip() == captured.err.strip()        # the very same line
+
+
+def test_inspect_a_gltf_skin_without_a_mesh_says_none_not_unreadable(tmp_path, capsys):
+    """Review R6 D3: a rig shipped without a mesh is not a broken file."""
+    path = tmp_path / "rig_only.gltf"
+    path.write_text('{"asset": {"version": "2.0"}, "scenes": [{"nodes": [0]}], "scene": 0, '
+                    '"nodes": [{"name": "hips", "children": [1]}, {"name": "knee", "translation": [0, -0.5, 0]}], '
+                    '"skins": [{"joints": [0, 1]}]}')
+    assert main(["inspect", str(path)]) == 0
+    out = capsys.readouterr().out
+    assert "rig: 2 joints from skin 0" in out
+    assert "  skinned mesh: none (no node has both a mesh and a skin)" in out and "unreadable" not in out

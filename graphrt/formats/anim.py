@@ -273,19 +273,28 @@ def load_clip(path: str | os.PathLike, rig: Rig | None = None, animation: str | 
         raise format_error(file, f"an .anim file holds one animation; cannot select {animation!r}",
                            code="anim-animation")
     anim = parse_anim(read_text(path, "anim"), file)
+    _check_rig(anim, rig, file)
+    return build_clip(anim, name or Path(path).stem, file, rig, scale)
+
+
+def _check_rig(anim: AnimFile, rig: Rig | None, file: str) -> None:
+    """The ``anim-rig`` error when channel i cannot be the rig's float i (the counts
+    differ): loading, plotting and inspecting with a rig all refuse the pair alike."""
     if rig is not None and len(anim.channels) != rig.num_floats:
         raise format_error(
             file, f"the clip has {len(anim.channels)} channels but rig '{rig.name}' has {rig.num_floats} floats",
             code="anim-rig", line=anim.channels[0].line if anim.channels else 0,
             hint="a .skel rig has 3 root translations + 3 angles per joint; is this the rig the clip was made for?")
-    return build_clip(anim, name or Path(path).stem, file, rig, scale)
 
 
 def describe(path: str | os.PathLike, rig: Rig | None = None) -> str:
-    """A readable summary of an `.anim` file for `graphrt inspect`."""
+    """A readable summary of an `.anim` file for `graphrt inspect`; with `rig`, channels
+    are named after its floats, and a rig with another float count is the ``anim-rig``
+    error (the user passed it to check that the two belong together)."""
     file = str(path)
     anim = parse_anim(read_text(path, "anim"), file)
-    names = rig.float_names if rig is not None and rig.num_floats == len(anim.channels) else None
+    _check_rig(anim, rig, file)
+    names = rig.float_names if rig is not None else None
     keys = sum(ch.times.shape[0] for ch in anim.channels)
     t_lo = min(float(ch.times[0]) for ch in anim.channels) if anim.channels else 0.0
     t_hi = max(float(ch.times[-1]) for ch in anim.channels) if anim.channels else 0.0

@@ -1017,7 +1017,11 @@ def describe(path: str | Path, rig: Rig | None = None, **opts) -> str:
     lines.append(f"  rig: {len(rig.joints)} joints from {source}; {rig.num_floats} floats, {rig.num_quats} quats"
                  + (f"; ancestor transforms folded into {', '.join(folded)}" if folded else ""))
     lines.append("  joints: " + ", ".join(layout.names[:12]) + (" …" if len(layout.names) > 12 else ""))
-    if layout.skin is not None:
+    if layout.skin is not None and not any("mesh" in doc.node(n) and "skin" in doc.node(n)
+                                           for n in range(len(doc.nodes))):
+        # a skin that no mesh uses (a rig shipped alone): nothing to read, nothing broken
+        lines.append("  skinned mesh: none (no node has both a mesh and a skin)")
+    elif layout.skin is not None:
         try:
             skin = _build_skin(doc, layout, 1.0)
             lines.append(f"  skinned mesh: {skin.positions.shape[0]} vertices, {skin.triangles.shape[0]} triangles, "
