@@ -141,6 +141,16 @@ def test_clip_panels_group_channels_by_side():
     assert groups == {"translations (m)": [0], "centre": [1], "left": [2, 4], "right": [3]}
 
 
+def test_unnamed_channels_are_grouped_by_index_not_by_side():
+    """Review R6 D5: an .anim without --rig has channel0 … and no sides: no 'centre 1 …'."""
+    from graphrt.viz.plot import _channel_groups
+    names = [f"channel{i}" for i in range(20)]
+    moving = np.array([i != 3 for i in range(20)])
+    assert _channel_groups(names, moving) == [
+        ("channels 0–8", [0, 1, 2, 4, 5, 6, 7, 8]), ("channels 9–16", list(range(9, 17))),
+        ("channels 17–19", [17, 18, 19])]
+
+
 def test_stick_figures_of_a_clip(tmp_path, rig):
     from graphrt.viz.pose import draw_clip_frames, skeleton
     clip = graphrt.load_clip(GRAPHS / "clips" / "walk.anim", rig=rig)

@@ -7,10 +7,13 @@ beyond graphrt; `.png` needs matplotlib (`pip install 'graphrt[plot]'`).
 
 Exit codes: 0 written, 1 the document cannot be read (diagnostics on stderr) or the
 picture cannot be made (matplotlib missing), 2 usage (unknown suffix, no such file).
+A document that reads but does not validate is drawn, with a note on stderr giving
+its number of errors.
 """
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 from pathlib import Path
 
@@ -40,7 +43,25 @@ def run(args: argparse.Namespace) -> int:
         draw(source, out)
     except GraphrtError as exc:
         for diagnostic in exc.errors:
-            print(diagnostic.format(), file=sys.stderr)
+            # a picture problem (matplotlib missing) has no input position: name the output
+            print((diagnostic if diagnostic.file else dataclasses.replace(diagnostic, file=str(out))).format(),
+                  file=sys.stderr)
+        from .hints import wrong_kind_hint
+        hint = wrong_kind_hint("draw", source)
+        if hint:
+            print(hint, file=sys.stderr)
         return 1
     print(out)
+    _note_problems(source, args.root)
     return 0
+
+
+def _note_problems(source: Path, roots: list[str]) -> None:
+    """An invalid document is drawn (the picture helps to see a cycle or a stray
+    reference), but not silently: say how many errors `graphrt validate` lists."""
+    from graphrt.compile.validate import validate_file
+
+    errors = validate_file(source, roots, load_assets=False).errors
+    if errors:
+        print(f"graphrt draw: note: the document has {len(errors)} error{'s' if len(errors) > 1 else ''} "
+              f"(the first: {errors[0].code}); `graphrt validate {source}` lists them", file=sys.stderr)

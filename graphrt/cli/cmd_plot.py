@@ -19,6 +19,7 @@ matplotlib missing, 2 usage (also `--frames` below 1, `--fps`/`--duration` not p
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import math
 import sys
 from fnmatch import fnmatchcase
@@ -156,7 +157,9 @@ def run(args: argparse.Namespace) -> int:
         return 2
     except GraphrtError as exc:
         for diagnostic in exc.errors:
-            print(diagnostic.format(), file=sys.stderr)
+            # a picture problem (matplotlib missing) has no input position: name the output
+            print((diagnostic if diagnostic.file else dataclasses.replace(diagnostic, file=str(out))).format(),
+                  file=sys.stderr)
         return 1
     print(out)
     return 0

@@ -23,7 +23,7 @@ FLOAT_DTYPES = {"float64": np.float64, "float32": np.float32}
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("graph", metavar="GRAPH", help="graph document (.yaml, .yml or .json)")
+    parser.add_argument("graph", metavar="GRAPH", help="graph document, YAML or JSON (.yaml, .yml, .json)")
     parser.add_argument("--root", action="append", default=[], metavar="DIR",
                         help="extra folder the graph may read assets from (repeatable)")
     parser.add_argument("--count", type=int, default=1, metavar="N", help="number of instances (default 1)")
@@ -80,6 +80,9 @@ def run(args: argparse.Namespace) -> int:
         return _usage("--fps must be a positive number")
     if not (args.duration >= 0 and np.isfinite(args.duration)):
         return _usage("--duration must be a non-negative number")
+    if args.duration > 0 and round(args.duration * args.fps) == 0:
+        return _usage(f"--duration {args.duration:g} is under half an update at {args.fps:g} fps: "
+                      "no update would run (the run is rounded to whole updates)")
     if args.out and Path(args.out).suffix.lower() not in (".npz", ".csv", ".json"):
         return _usage(f"--out must end in .npz, .csv or .json, got {args.out!r}")
     sets, events = [], []
@@ -109,10 +112,10 @@ def run(args: argparse.Namespace) -> int:
     except GraphrtError as err:
         for d in err.errors:
             print(d.format(), file=sys.stderr)
-        if Path(args.graph).suffix.lower() == ".txt":
-            print(f"graphrt run: a .txt file is the lecture's text form of a machine: "
-                  f"`graphrt convert {args.graph} --rig FILE --clips DIR -o GRAPH.yaml` makes a graph of it",
-                  file=sys.stderr)
+        from .hints import wrong_kind_hint
+        hint = wrong_kind_hint("run", args.graph)
+        if hint:
+            print(hint, file=sys.stderr)
         return 1
     crowd = graph.instantiate(args.count)
     try:
@@ -127,10 +130,16 @@ def run(args: argparse.Namespace) -> int:
         try:
             crowd.explain(args.explain)
         except KeyError:
+            if not graph.machines:
+                return _problem(f"--explain {args.explain!r}: this graph has no state machine, so no states "
+                                "to explain")
             states = ", ".join(f"{m.path}/{s.name}" for m in graph.machines for s in m.states)
-            return _problem(f"--explain {args.explain!r}: no such state; states: {states or 'none'}")
+            return _problem(f"--explain {args.explain!r}: no such state; states: {states}")
 
     recording = _run(crowd, args.fps, args.duration, events, graph)
+    for when, name in recording.unsent:
+        print(f"graphrt run: note: --event {when:g}:{name} comes after the last update of the run "
+              f"(it ends at {recording.frames / args.fps:g} s): not sent", file=sys.stderr)
     if args.out:
         try:
             _write(args.out, recording, graph, args)
@@ -171,6 +180,7 @@ class _Recording:
         self.states: dict[str, list[np.ndarray]] = {m.path: [] for m in graph.machines}
         self.events: list[dict] = []
         self.sent = 0
+        self.unsent: list[tuple[float, str]] = []     # events after the last update's start
         self.wall = 0.0
         self.frames = frames
 
@@ -218,6 +228,7 @@ def _run(crowd, fps: float, duration: float, events, graph) -> _Recording:
     if bar is not None:
         bar.close()
     rec.wall = _time.perf_counter() - start
+    rec.unsent = pending
     return rec
 
 
@@ -284,9 +295,10 @@ def _write_csv(path: str, rec: _Recording, graph) -> None:
 def _summary(rec: _Recording, graph, crowd, args) -> str:
     F = rec.frames
     count = crowd.count
-    per = rec.wall / max(F * count, 1) * 1e6
-    lines = [f"{graph.name}: {F} frames at {args.fps:g} fps ({F / args.fps:g} s), {count} instance(s), "
-             f"{rec.wall * 1000:.1f} ms wall ({per:.1f} µs per character-frame, {crowd.backend} backend)",
+    per = f"{rec.wall / (F * count) * 1e6:.1f}" if F else "-"      # no frames: no per-frame figure
+    rounded = "" if abs(F / args.fps - args.duration) < 1e-9 else f", --duration {args.duration:g} rounded"
+    lines = [f"{graph.name}: {F} frames at {args.fps:g} fps ({F / args.fps:g} s{rounded}), {count} instance(s), "
+             f"{rec.wall * 1000:.1f} ms wall ({per} µs per character-frame, {crowd.backend} backend)",
              f"events sent: {rec.sent}; events raised: {len(rec.events)}; transitions: {len(crowd.trace())}"]
     for m in graph.machines:
         if m.ancestors:

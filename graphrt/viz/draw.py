@@ -127,6 +127,7 @@ def load_dag(source: str | os.PathLike) -> nx.MultiDiGraph:
 # -- labels of nodes, states and transitions ----------------------------------------------------
 
 MAX_EXPR = 34
+SELF_LOOP = 30                        # height below a box for the loop of a self-input
 
 
 def _short(value: Any) -> str:
@@ -357,6 +358,8 @@ def _graph_frame(dag: nx.MultiDiGraph, scope) -> Frame:
                 edges.append((u, n, port_label(dag, n, d["port"]), d))
     w = max((b.x + b.w for b in boxes.values()), default=0.0) + 40
     h = max((b.y + b.h for b in boxes.values()), default=0.0)
+    if any(u == v for u, v, _l, _d in edges):
+        h += SELF_LOOP                  # room for the loop of a node that reads itself
     title = f"graph {scope.name}" if scope.kind == "subgraph" else f"graph {scope.name or '(top level)'}"
     return Frame(scope.id, scope.kind, title, boxes, edges, w, h, output=scope.output, routes=routes)
 
@@ -567,6 +570,9 @@ def _emit_dataflow(frame: Frame, edges: list[tuple[str, str, str]], ox: float, o
             start_y[i] = _spread(boxes[u], len(idx), rank)
     for i, (u, v, label) in enumerate(edges):
         a, b = boxes[u], boxes[v]
+        if u == v:
+            _emit_self_input(a, label, ox, oy, scene)
+            continue
         points = [(ox + a.x + a.w, oy + start_y[i])]
         points += [(ox + x, oy + y) for x, y in routes.get((u, v), [])]
         points.append((ox + b.x, oy + end_y[i]))
@@ -577,6 +583,18 @@ def _emit_dataflow(frame: Frame, edges: list[tuple[str, str, str]], ox: float, o
         if label:
             p3 = points[-1]
             scene.items.append(Label(p3[0] - 6, p3[1] - 3, label, size=8.5, anchor="end", colour="#7b7d7d"))
+
+
+def _emit_self_input(a: Placed, label: str, ox: float, oy: float, scene: Scene) -> None:
+    """A node that reads its own output (a dataflow cycle, an invalid document): a red
+    loop below its box, from its right end round to its left, so the picture shows the
+    cycle that `graphrt validate` reports (a right-to-left edge would hide behind the box)."""
+    x0, x3, bottom = ox + a.x + a.w - 10, ox + a.x + 10, oy + a.y + a.h
+    low = bottom + SELF_LOOP - 6
+    pts = [(x0, bottom), (x0 + 14, low), (x3 - 14, low), (x3, bottom)]
+    scene.items.append(Curve(pts, colour="#c0392b", arrow=True))
+    if label:
+        scene.items.append(Label((x0 + x3) / 2, low - 2, label, size=8.5, colour="#c0392b", background="#ffffff"))
 
 
 def _emit_transitions(frame: Frame, edges: list[tuple[str, str, str]], ox: float, oy: float, floor: float,

@@ -37,7 +37,13 @@ PALETTE = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf", "#8
 # -- clips ----------------------------------------------------------------------------------------
 
 def _channel_groups(names: Sequence[str], moving: np.ndarray) -> list[tuple[str, list[int]]]:
-    """Panels of channel indices: translations, then angles by side, at most PANEL_LIMIT each."""
+    """Panels of channel indices: translations, then angles by side, at most PANEL_LIMIT each.
+    Unnamed channels (an `.anim` without its rig: `channel0` …) have no joint and no side,
+    so they go in panels by index, "channels 0–7"."""
+    if names and not any("." in n for n in names):
+        idx = [i for i in range(len(names)) if moving[i]]
+        return [(f"channels {part[0]}–{part[-1]}" if len(part) > 1 else f"channel {part[0]}", part)
+                for part in (idx[k:k + PANEL_LIMIT] for k in range(0, len(idx), PANEL_LIMIT))]
     trans = [i for i, n in enumerate(names) if moving[i] and n.rsplit(".", 1)[-1] in ("tx", "ty", "tz")]
     groups: list[tuple[str, list[int]]] = []
     if trans:
