@@ -205,13 +205,15 @@ def _slerp_keys(c, k, tt, w0, w1, dest):
 
 
 @numba.njit(**JIT)
-def _weighted_clips_kernel(c, times, delta, has_delta, mover, e, used, heavy, lin, sca, period, inv_period,
+def _weighted_clips_kernel(ct, times, delta, has_delta, mover, e, used, heavy, lin, sca, period, inv_period,
                            has_angle, of, oq):
-    """Rows of the blend space: each clip sampled from `c` at `times` (K, B) into
+    """Rows of the blend space: each clip sampled from `ct` (a `ClipTables` as a plain
+    tuple: `_as_tuple`) at `times` (K, B) into
     scratch — floats with the mover columns' `delta` (K, B, 6) where `has_delta` — and
     summed as `_weighted_kernel` does (quaternions on the heaviest clip's hemisphere). A
     dead row (heaviest coefficient 0) gets the additive identity; the caller writes the
     rest pose there."""
+    c = ClipTables(*ct)
     rows, m = of.shape
     g = oq.shape[2]
     acc = np.empty(m, dtype=of.dtype)
@@ -281,10 +283,10 @@ def _weighted_clips_kernel(c, times, delta, has_delta, mover, e, used, heavy, li
 
 
 @numba.njit(**JIT)
-def _combined_clips_kernel(c, times, delta, has_delta, mover, e, used, heavy, dead, lin, sca, period, inv_period,
+def _combined_clips_kernel(ct, times, delta, has_delta, mover, e, used, heavy, dead, lin, sca, period, inv_period,
                            has_angle, out_rows, full, alpha, fc_lin, fc_sca, fc, slots, rest_f, rest_q, of, oq):
     """`_weighted_clips_kernel` on a `combine` mask only, combined into the combine's
-    result: `c` holds the mask's `slots` only (`mask_tables`); row r of the blend space
+    result: `ct` holds the mask's `slots` only (`mask_tables`); row r of the blend space
     is computed as `_weighted_clips_kernel` computes it (the additive identity when its
     heaviest coefficient is 0, the rest pose where `dead`) into scratch — all floats (a
     few), the mask's slots — then `blend.combine`'s step into row ``out_rows[r]`` of
@@ -292,6 +294,7 @@ def _combined_clips_kernel(c, times, delta, has_delta, mover, e, used, heavy, de
     rows with ``alpha > 0`` (alpha indexed by the output row) lerp the columns by kind
     (`fc_lin`, `fc_sca`) and slerp the slots from the result to the part (`fast.blend.
     _combine_kernel`'s arithmetic), and the others are left alone."""
+    c = ClipTables(*ct)
     rows = out_rows.shape[0]
     m = of.shape[1]
     g = slots.shape[0]
@@ -442,48 +445,77 @@ def weighted_clips(layout: PoseLayout, tables: ClipTables, times: np.ndarray, de
     the base (docs/performance.md)."""
     dtype = out.floats.dtype
     batch, kk = e.shape
-    if not used or tables.q0.dtype != dtype or out.quats.dtype != dtype or e.dtype != dtype:
+    if not used or out.quats.dtype != dtype or e.dtype != dtype:
         return False
-    mover = layout.mover_columns
-    width = out.quats.shape[1] if mask is None else np.asarray(mask.quats).shape[0]
+    static = _static_plan(layout, tables, mask, dtype)
+    if static is None:
+        return False
+    width, ct, lin, sca, has_angle, period, inv_period, mover, mask_plan = static
     if (times.shape != (kk, batch) or times.dtype != np.float64 or tables.t_off.shape[0] != kk + 1
-            or tables.rest.shape != (kk, layout.num_floats) or tables.rest.dtype != dtype
-            or out.quats.shape[2:] != (4,) or tables.q0.shape[2] != width
-            or out.floats.shape[1:] != (layout.num_floats,)
+            or out.quats.shape[2:] != (4,) or out.floats.shape[1:] != (layout.num_floats,)
             or delta.ndim != 3 or delta.dtype != np.float64 or has_delta.shape != (kk,)
             or (has_delta.any() and (delta.shape != (kk, batch, mover.shape[0]) or (mover < 0).any()))):
         return False
     heavy = np.asarray(heavy)
     if heavy.shape != (batch,) or heavy.dtype.kind not in "iu":
         return False
-    lin, sca, has_angle = _columns(layout)
-    period, inv_period = _periods(layout, dtype)
     used = np.asarray(used, dtype=np.intp)
     has_delta = has_delta.astype(np.bool_)
     if mask is None:
-        if out.floats.shape[0] != batch or out.quats.shape[1] != width or tables.slots is not None:
+        if out.floats.shape[0] != batch or out.quats.shape[1] != width:
             return False
-        _weighted_clips_kernel(tables, times, delta, has_delta, mover, e, used, heavy, lin, sca, period,
+        _weighted_clips_kernel(ct, times, delta, has_delta, mover, e, used, heavy, lin, sca, period,
                                inv_period, has_angle, out.floats, _planes(out.quats))
         return True
     size = out.floats.shape[0]
-    # Tables cut to another mask of as many slots would give that mask's joints here.
-    cut = tables.slots
-    if cut is None or (cut is not mask.quats and not np.array_equal(cut, mask.quats)):
-        return False
     if (rows is None or dead is None or rows.shape != (batch,) or rows.dtype != np.intp
             or out.quats.shape[:2] != (size, layout.num_quats) or dead.shape != (batch,)
             or (alpha is not None and (alpha.shape != (size,) or alpha.dtype != dtype))
             or (batch and (rows.min() < 0 or rows.max() >= size))):
         return False
-    fc, slots, fc_lin, fc_sca, rest_f, rest_q = _mask_plan(layout, mask, dtype)
-    if slots.size and (slots.min() < 0 or slots.max() >= layout.num_quats):
-        return False
-    _combined_clips_kernel(tables, times, delta, has_delta, mover, e, used, heavy, dead.astype(np.bool_),
+    fc, slots, fc_lin, fc_sca, rest_f, rest_q = mask_plan
+    _combined_clips_kernel(ct, times, delta, has_delta, mover, e, used, heavy, dead.astype(np.bool_),
                            lin, sca, period, inv_period, has_angle, rows, alpha is None,
                            _NO_ALPHA[dtype] if alpha is None else alpha, fc_lin, fc_sca, fc, slots,
                            rest_f, rest_q, out.floats, _planes(out.quats))
     return True
+
+
+def _static_plan(layout: PoseLayout, tables: ClipTables, mask: MaskIndices | None, dtype: np.dtype) -> tuple | None:
+    """What `weighted_clips` checks and derives from its layout, tables and mask alone —
+    None when they do not go together (tables in another dtype or of other floats, cut
+    to other slots than the mask's, a mask slot out of range) — else ``(width, tables as
+    a plain tuple, lin, sca, has_angle, period, inv_period, mover columns, the mask's
+    `_mask_plan` or None)``. Kept per layout for the last tables and mask seen with
+    them: 9-12 µs of a call at N = 1, and numba types a plain tuple of arrays 4 µs
+    faster than the NamedTuple."""
+    key = ("fast.fused.static", id(tables), id(mask), dtype)
+    held = layout._cache.get(key)
+    if held is not None and held[0] is tables and held[1] is mask:
+        return held[2]
+    plan = None
+    width = tables.q0.shape[2]
+    ok = (tables.q0.dtype == dtype and tables.rest.dtype == dtype
+          and tables.rest.shape == (tables.t_off.shape[0] - 1, layout.num_floats))
+    if ok and mask is None:
+        ok = tables.slots is None
+    elif ok:
+        # Tables cut to another mask of as many slots would give that mask's joints here.
+        cut = tables.slots
+        ok = cut is not None and np.asarray(mask.quats).shape[0] == width and (
+            cut is mask.quats or np.array_equal(cut, mask.quats))
+    if ok:
+        mask_plan = None
+        if mask is not None:
+            mask_plan = _mask_plan(layout, mask, dtype)
+            slots = mask_plan[1]
+            ok = not slots.size or (slots.min() >= 0 and slots.max() < layout.num_quats)
+        if ok:
+            lin, sca, has_angle = _columns(layout)
+            period, inv_period = _periods(layout, dtype)
+            plan = (width, tuple(tables), lin, sca, has_angle, period, inv_period, layout.mover_columns, mask_plan)
+    layout._cache[key] = (tables, mask, plan)
+    return plan
 
 
 # ---------------------------------------------------------------------------------------
