@@ -74,8 +74,9 @@ def test_kept_values_give_the_frames_of_recomputed_ones(crowd_path, backend, cou
     assert kept[-1][0].size >= 5          # transitions happened (the restore drops later ones)
 
 
-def test_the_memo_is_used_and_emptied_by_parameter_writes(crowd_path):
-    crowd = graphrt.load(crowd_path).instantiate(1)
+@pytest.mark.parametrize("backend", _backends())
+def test_the_memo_is_used_and_emptied_by_parameter_writes(crowd_path, backend):
+    crowd = graphrt.load(crowd_path, backend=backend).instantiate(1)
     crowd.set("speed", 2.0)
     for _ in range(3):
         crowd.update(1 / 60)
@@ -83,6 +84,8 @@ def test_the_memo_is_used_and_emptied_by_parameter_writes(crowd_path):
     assert memo, "a one-instance crowd keeps its weights, sync rates and conditions"
     kept = {type(k).__name__ for k in memo}
     assert {"BlendspaceOp", "SyncGroup", "tuple"} <= kept
+    # The mover's turn rate only where the compiled step reads it (numpy's step may keep it).
+    assert ("MoverSettings" in kept) == (backend == "numba")
     crowd.set("aim_y", 0.5)
     assert not memo
     crowd.update(1 / 60)

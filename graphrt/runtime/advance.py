@@ -214,9 +214,9 @@ def _advance_block(st: RuntimeState, block: LoopBlock, rows: np.ndarray, start: 
     block's constant rates or at `rates` (k, n)."""
     if st.kernels is not None:
         # The compiled backend: one call instead of ~12 numpy calls, the same bits.
-        _fast("players").advance_block(st.p_time, st.p_loops, st.p_rate, st.p_at, block.ids, rows, start,
-                                    block.rates if rates is None else rates, block.durations, block.inverse,
-                                    st.dt)
+        fast_module("players").advance_block(st.p_time, st.p_loops, st.p_rate, st.p_at, block.ids, rows, start,
+                                             block.rates if rates is None else rates, block.durations,
+                                             block.inverse, st.dt)
         return
     P = block.players
     every = rows is st.all_idx
@@ -241,9 +241,11 @@ def _advance_block(st: RuntimeState, block: LoopBlock, rows: np.ndarray, start: 
 _FAST: dict = {}
 
 
-def _fast(name: str):
+def fast_module(name: str):
     """The module `graphrt.fast.<name>`, imported on first use (it imports numba, which
-    only the compiled backend needs); a dict lookup afterwards, on the per-frame path."""
+    only the compiled backend needs); a dict lookup afterwards, on the per-frame path.
+    The control phases' one way to reach their compiled steps (players, blend-space
+    weights, the mover)."""
     module = _FAST.get(name)
     if module is None:
         module = _FAST[name] = importlib.import_module(f"graphrt.fast.{name}")
@@ -326,8 +328,9 @@ def _advance_player(st: RuntimeState, pid: int, rows: np.ndarray, start: np.ndar
         # The compiled backend, for a player that holds, stops or sends an event at its
         # end (no markers, no root motion): one call instead of ~25, the same bits.
         offset = np.empty(rows.shape[0])
-        if _fast("players").advance_clamped(st.p_time, st.p_done, st.p_rate, st.p_at, pid, rows, start, rate,
-                                           st.dt, clip.duration, p.end == "stop", offset) and p.end == "event":
+        ended = fast_module("players").advance_clamped(st.p_time, st.p_done, st.p_rate, st.p_at, pid, rows, start,
+                                                       rate, st.dt, clip.duration, p.end == "stop", offset)
+        if ended and p.end == "event":
             r = np.flatnonzero(~np.isnan(offset))
             st.log.add(rows[r], start[r] + offset[r], p.end_event, scope=p.scope, kind=PLAYER,
                        source=pid, status=np.where(passive[r], PASSIVE, PENDING))
@@ -376,7 +379,7 @@ def _sync_rates(st: RuntimeState, gid: int, env: Env, n: int, plan: SyncPlan | N
     grp = g.syncs[gid]
     if plan is not None and plan.columns is not None and plan.unit_rate:
         driver = g.scopes[grp.scope].ops[grp.driver]
-        memo = memo_for(env, n, driver)
+        memo = memo_for(env, n, driver, driver.axes)
         if memo is not None:
             rates = memo.get(grp)
             if rates is None:
@@ -469,7 +472,7 @@ def blendspace_weights(op: BlendspaceOp, env: Env, n: int) -> np.ndarray:
     rates here and by the pose phase): a new array the caller owns. Weights at axes that
     read parameters only are kept until a parameter changes (`memo_for`) and handed out
     as copies."""
-    memo = memo_for(env, n, op)
+    memo = memo_for(env, n, op, op.axes)
     if memo is None:
         return _blendspace_weights(op, env, n)
     w = memo.get(op)
@@ -491,9 +494,9 @@ def _blendspace_weights(op: BlendspaceOp, env: Env, n: int) -> np.ndarray:
         # (≈ 14 / 28 µs of numpy for a line / a 3 × 3 grid at 100 rows).
         tables = space.__dict__.get("_fast_tables")
         if tables is None:
-            tables = _fast("blendspace").grid_tables(space)
+            tables = fast_module("blendspace").grid_tables(space)
             object.__setattr__(space, "_fast_tables", tables)      # built once per space
-        return _fast("blendspace").grid_weights(tables, coords)
+        return fast_module("blendspace").grid_weights(tables, coords)
     return space.weights(coords)
 
 
@@ -511,19 +514,19 @@ A large set changes some instance's parameters nearly every update, so it would 
 pay for the copies."""
 
 
-def memo_for(env: Env, n: int, owner) -> dict | None:
+def memo_for(env: Env, n: int, owner, exprs) -> dict | None:
     """The instance set's memo (`RuntimeState.param_memo`, emptied by
-    `parameters_changed`) when what `owner` computes for `env` can be kept: every row of
-    a small set, and `owner`'s expressions (`axes`, `when`) read parameters only —
-    nothing that moves with time (`time_in_state`, `phase`). None otherwise."""
+    `parameters_changed`) when what `owner` (a blend space, a transition, the mover)
+    computes from `exprs` for `env` can be kept: every row of a small set, and the
+    expressions read parameters only — nothing that moves with time (`time_in_state`,
+    `phase`). None otherwise."""
     if not env.all_rows or n > MEMO_ROWS:
         return None
     steady = owner.__dict__.get("_reads_parameters_only")
     if steady is None:
         index = env.st.graph.parameters.index
-        exprs = owner.axes if isinstance(owner, BlendspaceOp) else (owner.when,)
         steady = all(name in index for e in exprs if e is not None for name in e.names)
-        object.__setattr__(owner, "_reads_parameters_only", steady)      # decided once per op
+        object.__setattr__(owner, "_reads_parameters_only", steady)      # decided once per owner
     return getattr(env.st, "param_memo", None) if steady else None
 
 

@@ -40,7 +40,7 @@ import numpy as np
 
 from ..pose import Pose
 from . import machines as mach
-from .advance import advance_scope, parameters_changed, reset_players
+from .advance import advance_scope, fast_module, memo_for, parameters_changed, reset_players
 from .backend import kernels_for
 from .evaluate import evaluate_scope
 from .events import ENTER, EXIT, EXTERNAL, MOVER, DEFERRED, FrameEvents, frame_events
@@ -327,28 +327,46 @@ class InstanceSet:
         if self._fast_mover_for is not cfg:
             self._fast_mover_for, self._fast_mover_kernel = cfg, None
             if self._st.kernels is not None:
-                from ..fast import mover as fast_mover      # imports numba: only for that backend
+                fast_mover = fast_module("mover")      # imports numba: only for that backend
                 if fast_mover.covers(cfg):
                     self._fast_mover_kernel = fast_mover.MoverKernel(cfg)
         return self._fast_mover_kernel
+
+    def _mover_inputs(self, keep: bool) -> tuple[np.ndarray | None, np.ndarray | None]:
+        """The mover's `speed` and `turn_rate` expressions' values (None where the document
+        has none). `keep`: the caller only reads them (the compiled step), so values of
+        parameters only are kept while the parameters stay (`advance.memo_for`)."""
+        mv = self.graph.mover
+        if mv.speed is None and mv.turn_rate is None:
+            return None, None
+        env = Env(self._st, self._st.all_idx)
+        memo = memo_for(env, self.count, mv, (mv.speed, mv.turn_rate)) if keep else None
+        if memo is not None:
+            kept = memo.get(mv)
+            if kept is not None:
+                return kept
+        n = self.count
+        inputs = (values(mv.speed, env, n) if mv.speed is not None else None,
+                  values(mv.turn_rate, env, n) if mv.turn_rate is not None else None)
+        if memo is not None:
+            memo[mv] = inputs
+        return inputs
 
     def _move(self, pose: Pose, dt: float) -> np.ndarray:
         st = self._st
         g = self.graph
         if self._mover_cfg is None:
             return np.tile(np.eye(4, dtype=st.dtype), (self.count, 1, 1))
-        mv = g.mover
-        env = Env(st, st.all_idx) if mv.speed is not None or mv.turn_rate is not None else None
-        speed = values(mv.speed, env, self.count) if mv.speed is not None else \
+        kernel = self._fast_mover()
+        wanted, turn = self._mover_inputs(kernel is not None)
+        speed = wanted if wanted is not None else \
             pose.floats[:, self._vel_col].astype(np.float64, copy=False)     # read only
-        turn = values(mv.turn_rate, env, self.count) if mv.turn_rate is not None else None
         launch = None
         if self._launch_pending:      # set by _launch (on_enter: launch) and restore()
             self._launch_pending = False
             if np.isfinite(self._launches).any():
                 launch = self._launches
         root = pose.floats[:, g.layout.mover_columns].astype(np.float64) if self._mover_cfg.root_motion else None
-        kernel = self._fast_mover()
         if kernel is not None:
             # One compiled call instead of step's ~35 numpy calls and `matrices`; it
             # updates the state arrays in place (nothing else holds them: snapshots copy).

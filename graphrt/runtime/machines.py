@@ -294,7 +294,8 @@ def _conditions_memo(env: Env, mach: Machine, candidates: list[int]) -> dict | N
     """The memo when every candidate's condition reads parameters only (else None)."""
     memo = None
     for t in candidates:
-        memo = memo_for(env, 1, mach.transitions[t])
+        tr = mach.transitions[t]
+        memo = memo_for(env, 1, tr, (tr.when,))
         if memo is None:
             return None
     return memo
