@@ -356,6 +356,44 @@ def test_additive_into_rows_equals_additive_then_scatter(dtype, factor):
     assert not F.additive(layout, base, delta, f, narrow, rows=at)
 
 
+@pytest.mark.parametrize("dtype", DTYPES)
+@pytest.mark.parametrize("weights", ["equal", "mixed"])
+def test_dissolve_into_rows_equals_gather_dissolve_scatter(dtype, weights):
+    """`blend.dissolve(rows=)` (a machine's fading rows, in place in its result): row k
+    of `a` with row rows[k] of `b` into row rows[k] of `out` = `b` — the compiled
+    `lerp_pose(rows=)` when both inputs are present with equal weights, else gathered
+    and scattered — bit for bit the dissolve of the gathered rows, on both backends;
+    other rows are left alone. `lerp_pose(rows=)` declines rows out of range."""
+    from graphrt.runtime import backend
+    layout = mixed_layout()
+    rng = np.random.default_rng(17)
+    k, size = 9, 25
+    a = random_pose(layout, k, rng, dtype, "component-major")
+    rows = rng.permutation(size)[:k].astype(np.intp)
+    t = rng.uniform(0, 1, k)
+    t[:2] = (0.0, 1.0)
+    wa = np.ones(k)
+    wb = np.ones(k) if weights == "equal" else np.where(rng.random(k) < 0.4, 0.0, 1.0)
+    for kernels in (None, backend.kernels_for("numba")):
+        b = random_pose(layout, size, rng, dtype, "component-major")
+        sub = Pose(b.floats[rows], b.quats[rows])
+        want, want_w = R.dissolve(layout, a, wa, sub, wb, t, out=R.new_like(sub), kernels=kernels)
+        before = Pose(b.floats.copy(), b.quats.copy())
+        got, got_w = R.dissolve(layout, a, wa, b, wb, t, out=b, rows=rows, kernels=kernels)
+        assert got is b
+        np.testing.assert_array_equal(got_w, want_w)
+        np.testing.assert_array_equal(b.floats[rows], want.floats)
+        np.testing.assert_array_equal(b.quats[rows], want.quats)
+        others = np.setdiff1d(np.arange(size), rows)
+        np.testing.assert_array_equal(b.floats[others], before.floats[others])
+        np.testing.assert_array_equal(b.quats[others], before.quats[others])
+    assert F.lerp_pose(layout, a, b, t.astype(dtype), b, rows=rows)
+    bad = rows.copy()
+    bad[0] = size
+    assert not F.lerp_pose(layout, a, b, t.astype(dtype), b, rows=bad)
+    assert not F.lerp_pose(layout, a, b, t.astype(dtype), b, rows=rows.astype(np.int32))
+
+
 # -- weighted -----------------------------------------------------------------------------
 
 def weighted_case(layout, kk: int, dtype, memory: str, seed: int):

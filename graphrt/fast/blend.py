@@ -112,6 +112,33 @@ def _lerp_kernel(af, bf, aq, bq, t, lin, sca, period, inv_period, has_angle, of,
         _slerp_row(aq, bq, r, None, tt, oq, dots, w0s, w1s)
 
 
+@numba.njit(**JIT)
+def _lerp_rows_kernel(af, bf, aq, bq, t, brow, lin, sca, period, inv_period, has_angle, of, oq):
+    """`_lerp_kernel` of row r of a with row ``brow[r]`` of b into row ``brow[r]`` of
+    the output (which may be b): `_slerp_row`'s three passes, row for row."""
+    n = aq.shape[2]
+    dots = np.empty(n, dtype=oq.dtype)
+    w0s = np.empty(n, dtype=oq.dtype)
+    w1s = np.empty(n, dtype=oq.dtype)
+    for r in range(af.shape[0]):
+        tt = t[r]
+        rb = brow[r]
+        _lerp_floats(af, bf, r, rb, tt, lin, sca, period, inv_period, has_angle, of, rb)
+        for s in range(n):
+            d = aq[0, r, s] * bq[0, rb, s]
+            d += aq[1, r, s] * bq[1, rb, s]
+            d += aq[2, r, s] * bq[2, rb, s]
+            d += aq[3, r, s] * bq[3, rb, s]
+            dots[s] = d
+        for s in range(n):
+            w0, w1 = slerp_weights(dots[s], tt)
+            w0s[s] = w0
+            w1s[s] = w1
+        for c in range(4):
+            for s in range(n):
+                oq[c, rb, s] = w0s[s] * aq[c, r, s] + w1s[s] * bq[c, rb, s]
+
+
 @numba.njit(inline="always", **JIT)
 def _qmul_row(bq, br, pq, pr, oq, ro, n):
     """``oq[:, ro, s] = bq[:, br, s] ⊗ pq[:, pr, s]`` for every slot s (inputs read first)."""
@@ -483,10 +510,29 @@ def _periods(layout: PoseLayout, dtype: np.dtype) -> tuple[np.ndarray, np.ndarra
     return c["period"], c["inv_period"]
 
 
-def lerp_pose(layout: PoseLayout, a: Pose, b: Pose, t: np.ndarray, out: Pose) -> bool:
+def lerp_pose(layout: PoseLayout, a: Pose, b: Pose, t: np.ndarray, out: Pose, *,
+              rows: np.ndarray | None = None) -> bool:
     """``out = lerp(a, b, t)``: floats by kind (`blend._float_lerp`), quaternions slerp the
-    short way (`kernels.qslerp`). `t` (B,) in [0, 1]; `out` may be `a` or `b`."""
+    short way (`kernels.qslerp`). `t` (B,) in [0, 1]; `out` may be `a` or `b`.
+
+    With `rows` (intp (B,), distinct), row r of `a` goes with row ``rows[r]`` of `b`
+    into row ``rows[r]`` of `out` (which may be `b`, not `a`; both may have any number
+    of rows): a machine's fading rows dissolved in place in its result, without
+    gathering them and scattering them back (`blend.dissolve(rows=)`)."""
     dtype = a.floats.dtype
+    if rows is not None:
+        if (not _poses_ok(dtype, b, out) or not _targets_ok(dtype, a, rows, b)
+                or a.floats.shape[1] != layout.num_floats or rows.shape != (a.batch,) or rows.dtype != np.intp
+                or a.floats.dtype != dtype or a.quats.dtype != dtype):
+            return False
+        tv = _row_vector(t, a.batch, dtype)
+        if tv is None:
+            return False
+        lin, sca, has_angle = _columns(layout)
+        period, inv_period = _periods(layout, dtype)
+        _lerp_rows_kernel(a.floats, b.floats, _planes(a.quats), _planes(b.quats), tv, rows, lin, sca, period,
+                          inv_period, has_angle, out.floats, _planes(out.quats))
+        return True
     if not _poses_ok(dtype, a, b, out) or a.floats.shape[1] != layout.num_floats:
         return False
     tv = _row_vector(t, a.batch, dtype)

@@ -293,14 +293,21 @@ def dissolve_coefficients(wa, wb, t) -> tuple[np.ndarray, np.ndarray, np.ndarray
 # -- nodes --------------------------------------------------------------------------------
 
 def dissolve(layout: PoseLayout, a: Pose, wa, b: Pose, wb, t, *, out: Pose | None = None,
-             kernels: Kernels | None = None) -> tuple[Pose, np.ndarray]:
+             kernels: Kernels | None = None, rows: np.ndarray | None = None) -> tuple[Pose, np.ndarray]:
     """Cross dissolve from `a` (t = 0) to `b` (t = 1); t clamped to [0, 1].
 
     Floats lerp (angles the short way, scale geometrically), quaternions slerp the short
     way. Weights: the factor is renormalised over the inputs present
     (``t_eff = t·wb / ((1−t)·wa + t·wb)``); rest pose with weight 0 when neither is.
     ``wa = wb = None`` means both present (the fast path).
+
+    With `rows` (distinct intp indices, one per row of `a`), `b` and `out` (required;
+    it may be `b`) are larger poses: row k of `a` dissolves with row ``rows[k]`` of `b`
+    into row ``rows[k]`` of `out`, the other rows are left alone, and the weight is
+    that of the k rows (a machine's fading rows, in place in its result).
     """
+    if rows is not None:
+        return _dissolve_rows(layout, a, wa, b, wb, t, out, kernels, rows)
     batch, dtype = a.batch, a.floats.dtype
     result = _out(out, a)
     if wa is None and wb is None:
@@ -323,6 +330,24 @@ def dissolve(layout: PoseLayout, a: Pose, wa, b: Pose, wb, t, *, out: Pose | Non
                b_absent=(wb_v <= 0), kernels=kernels)
     _rest_rows(layout, result, dead)
     return result, out_w
+
+
+def _dissolve_rows(layout: PoseLayout, a: Pose, wa, b: Pose, wb, t, out: Pose, kernels: Kernels | None,
+                   rows: np.ndarray) -> tuple[Pose, np.ndarray]:
+    """`dissolve` with `rows`: the both-present case straight in `out`'s rows (the
+    compiled `lerp_pose(rows=)`), any other by gathering the rows and scattering them."""
+    batch = a.batch
+    if kernels is not None:
+        w_both = _same_presence(_weight(wa, batch), _weight(wb, batch))
+        if w_both is not None:
+            t_eff = _clip(_vec(t, batch, np.float64), 0.0, 1.0)
+            if t_eff.min() >= 0.0 and kernels.lerp_pose(layout, a, b, t_eff.astype(a.floats.dtype), out,
+                                                        rows=rows):
+                return out, w_both
+    sub = Pose(b.floats[rows], b.quats[rows])
+    mixed, w = dissolve(layout, a, wa, sub, wb, t, out=sub, kernels=kernels)
+    out.floats[rows], out.quats[rows] = mixed.floats, mixed.quats
+    return out, w
 
 
 def _weight(w, batch: int) -> np.ndarray:

@@ -929,11 +929,9 @@ def _evaluate_machine(st: RuntimeState, mid: int, rows: np.ndarray, dest: Pose |
                 src_pose.floats[snap], src_pose.quats[snap] = st.snapshots[mid].get(rows[f[snap]])
                 src_w[snap] = 1.0
             u = fade_weight(st, mid, rows[f])
-            b = Pose(out.floats[f], out.quats[f])
-            mixed, wm = blend.dissolve(layout, src_pose, src_w, b, w_out[f], u, out=b, kernels=st.kernels)
-            out.floats[f] = mixed.floats
-            out.quats[f] = mixed.quats
-            w_out[f] = wm
+            # In place in the fading rows of `out` (no gather and scatter of them).
+            w_out[f] = blend.dissolve(layout, src_pose, src_w, out, w_out[f], u, out=out, rows=f,
+                                      kernels=st.kernels)[1]
     if mach.has_fades:
         at = _span(rows)
         st.last_f[mid][at] = out.floats
