@@ -303,7 +303,11 @@ class InstanceSet:
         """A graph output of weight 0 (every player under it stopped) is the rest pose, as a
         blend node whose inputs all weigh 0 gives it: `output: s` and `dissolve(s, s)` of
         a stopped `s` agree."""
-        if weight is None or np.ndim(weight) == 0:
+        if type(weight) is np.ndarray and weight.ndim == 1:      # the usual case, without np.ndim/asarray
+            still = weight == 0
+            if not np.count_nonzero(still):
+                return
+        elif weight is None or np.ndim(weight) == 0:
             if weight is None or float(weight) != 0.0:
                 return
             still = slice(None)
