@@ -1,19 +1,26 @@
-"""The sample outputs of `graphrt inspect` in docs/poses-rigs-clips.md are what the
-command prints today (review R6 B4: the samples had gone stale). Each `$ graphrt
-inspect ../shared/data/…` line of the page is run and its output compared, line by
-line, with the lines the page shows under it (stderr for a failing command)."""
+"""Sample outputs the docs show are what the code gives today.
+
+- docs/poses-rigs-clips.md (review R6 B4: the samples had gone stale): each `$ graphrt
+  inspect ../shared/data/…` line of the page is run and its output compared, line by
+  line, with the lines the page shows under it (stderr for a failing command);
+- docs/api.md's footstep filter (review R6 A1): the snippet, run as written over 10 s of
+  graphs/character.yaml, keeps the counts the page gives."""
 from __future__ import annotations
 
 import re
 import shlex
 from pathlib import Path
 
+import numpy as np
 import pytest
+
+import graphrt
 
 from conftest import SHARED_DATA, shared_file
 from graphrt.cli.main import main
 
-PAGE = Path(__file__).resolve().parents[1] / "docs" / "poses-rigs-clips.md"
+ROOT = Path(__file__).resolve().parents[1]
+PAGE = ROOT / "docs" / "poses-rigs-clips.md"
 DOC_DATA = "../shared/data"
 
 
@@ -59,3 +66,25 @@ def test_inspect_sample_matches_the_command(command: str, expected: list[str], c
     if head:
         got = got[:int(head.group(1))]
     assert got == expected
+
+
+def test_api_footstep_filter_keeps_one_row_per_step_as_the_page_says():
+    text = (ROOT / "docs" / "api.md").read_text(encoding="utf-8")
+    start = text.index("**Markers come once per player that crosses them**")
+    snippet = re.search(r"^```python\n(.*?)^```", text[start:], re.S | re.M).group(1)
+    claim = re.search(r"keeps (\d+), (\d+), (\d+) and (\d+) of the (\d+), (\d+), (\d+)\s+and (\d+)", text[start:])
+    kept_claim, raw_claim = [int(v) for v in claim.groups()[:4]], [int(v) for v in claim.groups()[4:]]
+    graph = graphrt.load(ROOT / "graphs" / "character.yaml")
+    crowd = graph.instantiate(4)
+    crowd.set("speed", np.array([0.0, 1.4, 2.4, 3.5]))
+    raw, kept = np.zeros(4, int), np.zeros(4, int)
+
+    def play_footsteps(instance, time):
+        np.add.at(kept, instance, 1)
+
+    for _ in range(600):
+        frame = crowd.update(1 / 60)
+        np.add.at(raw, frame.events.of("left_foot_down").instance, 1)
+        exec(snippet, {"np": np, "graph": graph, "crowd": crowd, "frame": frame, "play_footsteps": play_footsteps})
+    assert raw.tolist() == raw_claim and kept.tolist() == kept_claim
+    assert kept[0] == 0 and np.all(2 * kept[1:] == raw[1:])     # none standing, one per step

@@ -281,3 +281,38 @@ def test_plot_cli_channel_that_matches_nothing_is_an_input_problem(tmp_path, cap
                 "-o", str(out)]) == 1
     assert cli(["plot", anim, "--rig", str(RIG), "--channel", "knee_*", "-o", str(out)]) == 0
     png_size(out)
+
+
+def test_event_names_close_in_time_share_one_label():
+    """Review R6 D4: names of events a label's width apart printed over each other."""
+    from graphrt.viz.plot import _event_labels
+    t = np.arange(1, 301) / 60.0                              # 5 s at 60 fps
+    events = [[] for _ in t]
+    events[59] = ["JUMP_PRESS"]                               # 1.0 s
+    events[61] = ["left_foot_down", "JUMP_PRESS"]             # 1.033 s: within 1.2 % of 5 s
+    events[179] = ["END"]                                     # 3.0 s
+    assert _event_labels(t, events) == [(1.0, ["JUMP_PRESS", "left_foot_down"]), (3.0, ["END"])]
+
+
+def test_drawn_states_and_transitions_show_rate_and_curve(tmp_path):
+    """Review R6 D4: a state's non-default rate/start and a transition's smoothstep show."""
+    doc = tmp_path / "m.yaml"
+    doc.write_text("""graphrt: 1
+rig: {joints: {root: {channels: [rx]}}}
+clips: {c: {source: c.anim}}
+parameters: {go: {type: bool}}
+nodes: {main: {type: state_machine, machine: m}}
+output: main
+machines:
+  m:
+    initial: a
+    states:
+      a: {clip: c}
+      b: {clip: c, end: stop, rate: -1, start: 0.5}
+    transitions:
+      - {from: a, when: go, to: b, fade: 0.3, curve: smoothstep}
+      - {from: b, when: "not go", to: a, fade: 0.2}
+""")
+    texts = svg_texts(D.draw(doc, tmp_path / "m.svg"))
+    assert "clip c (stop, rate -1, from 0.5s)" in texts and "clip c" in texts
+    assert "[go] 0.3s smoothstep" in texts and "[not go] 0.2s" in texts

@@ -128,6 +128,7 @@ def load_dag(source: str | os.PathLike) -> nx.MultiDiGraph:
 
 MAX_EXPR = 34
 SELF_LOOP = 30                        # height below a box for the loop of a self-input
+PORT_PITCH = 15.0                     # box height per input: its label stays clear of the next one
 
 
 def _short(value: Any) -> str:
@@ -181,7 +182,12 @@ def port_label(dag: nx.MultiDiGraph, target: str, port: str) -> str:
 def state_lines(attrs: dict) -> list[str]:
     st = attrs["spec"]
     if st.clip is not None:
-        what = f"clip {st.clip}" + ("" if st.end == "loop" else f" ({st.end})")
+        # how the clip plays, when not the default: end mode, rate (an expression or a
+        # negative rate plays it backwards), start time, sync group
+        how = ([] if st.end == "loop" else [st.end]) + \
+            ([] if st.rate == 1.0 or st.rate == 1 else [f"rate {_short(st.rate)}"]) + \
+            ([f"from {st.start:g}s"] if st.start else []) + ([f"sync {st.sync}"] if st.sync else [])
+        what = f"clip {st.clip}" + (f" ({', '.join(how)})" if how else "")
     elif st.graph is not None:
         what = f"graph {st.graph}"
     elif st.machine is not None:
@@ -208,7 +214,7 @@ def transition_label(d: dict) -> str:
     if tr.when is not None:
         parts.append(f"[{_short(tr.when)}]")
     if d.get("fade"):
-        parts.append(f"{d['fade']:g}s")
+        parts.append(f"{d['fade']:g}s" + (f" {tr.curve}" if tr.curve != "linear" else ""))
     if tr.sync:
         parts.append("sync")
     return " ".join(parts)
@@ -324,7 +330,7 @@ def _graph_frame(dag: nx.MultiDiGraph, scope) -> Frame:
     sizes = {}
     for n in members:
         w, h = box_size(lines[n])
-        sizes[n] = (w, max(h, 13.0 * (sub.in_degree(n) + 1)))      # room for each input's label
+        sizes[n] = (w, max(h, PORT_PITCH * (sub.in_degree(n) + 1)))      # room for each input's label
     # edges that skip layers run through small waypoints in the layers between, which
     # take part in the ordering: long edges then pass between boxes, not through them
     gens = layers_of(sub, order)
@@ -581,8 +587,11 @@ def _emit_dataflow(frame: Frame, edges: list[tuple[str, str, str]], ox: float, o
             scene.items.append(Curve([p0, (p0[0] + dx, p0[1]), (p3[0] - dx, p3[1]), p3], colour="#5d6d7e",
                                      arrow=k == len(points) - 2))
         if label:
+            # on a white ground: many inputs (a blend space's samples) converge here, and
+            # their curves would run through each other's labels
             p3 = points[-1]
-            scene.items.append(Label(p3[0] - 6, p3[1] - 3, label, size=8.5, anchor="end", colour="#7b7d7d"))
+            scene.items.append(Label(p3[0] - 6, p3[1] - 3, label, size=8.5, anchor="end", colour="#7b7d7d",
+                                     background="#ffffff"))
 
 
 def _emit_self_input(a: Placed, label: str, ox: float, oy: float, scene: Scene) -> None:

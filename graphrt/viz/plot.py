@@ -225,6 +225,27 @@ def state_weights(graph: Any, trace: Any, times: np.ndarray, machines: Sequence[
     return out
 
 
+LABEL_GAP = 0.012                     # an event label's width, as a fraction of the time axis
+
+
+def _event_labels(t: np.ndarray, events: Sequence[Sequence[str]]) -> list[tuple[float, list[str]]]:
+    """One label per run of frames whose events lie closer than a label's width (the
+    rotated names would print over each other): at the run's first time, every name
+    once, in order."""
+    span = float(t[-1] - t[0]) if len(t) > 1 else 1.0
+    labels: list[tuple[float, list[str]]] = []
+    last = -np.inf
+    for ti, names in zip(t, events):
+        if not names:
+            continue
+        if labels and ti - last < LABEL_GAP * span:
+            labels[-1][1].extend(n for n in names if n not in labels[-1][1])
+        else:
+            labels.append((float(ti), list(dict.fromkeys(names))))
+        last = ti
+    return labels
+
+
 def _frame_events(frame: Any) -> list[str]:
     """Event names instance 0 saw in this frame (state enter/exit rows left out)."""
     ev = getattr(frame, "events", None)
@@ -286,12 +307,11 @@ def plot_record(rec: RunRecord, path: str | os.PathLike, *, title: str = "", dpi
         ax.grid(alpha=0.3)
     top = axes[0, 0]
     for ti, names in zip(t, rec.events):
-        shown = list(dict.fromkeys(names))
-        if not shown:
-            continue
-        for ax in axes[:, 0]:
-            ax.axvline(ti, color="#b03a2e", lw=0.6, alpha=0.5)
-        top.annotate(", ".join(shown), (ti, 1.0), xycoords=("data", "axes fraction"), rotation=90, fontsize=6,
+        if names:
+            for ax in axes[:, 0]:
+                ax.axvline(ti, color="#b03a2e", lw=0.6, alpha=0.5)
+    for ti, names in _event_labels(t, rec.events):
+        top.annotate(", ".join(names), (ti, 1.0), xycoords=("data", "axes fraction"), rotation=90, fontsize=6,
                      va="bottom", ha="center", color="#b03a2e", annotation_clip=False)
     axes[-1, 0].set_xlabel("time (s)", fontsize=8)
     if title:
