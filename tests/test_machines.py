@@ -229,6 +229,21 @@ def test_play_forces_a_state_with_a_fade():
     assert c.trace().records()[0]["cause"] == "play()"
 
 
+def test_play_starts_the_entered_states_time_at_zero():
+    """The forced state's time starts at 0, as after any transition, in the machine and
+    in the nested machine it enters (review R6 A0: `play` between updates left the old
+    state's time in place, so a `time_in_state > …` way out fired at once)."""
+    c = load("nested").instantiate(2)
+    run(c, 0.5)
+    c.play("main", "air", where=[1])
+    assert c.time_in_state("main")[1] == 0.0 and c.time_in_state("main/air")[1] == 0.0
+    assert c.time_in_state("main")[0] == pytest.approx(0.5, abs=1e-9)
+    c.update(DT)
+    np.testing.assert_allclose(c.time_in_state("main"), [0.5 + DT, DT], atol=1e-12)
+    assert c.time_in_state("main/air")[1] == pytest.approx(DT, abs=1e-12)
+    assert c.state("main")[1] == "air/up"
+
+
 # -- nesting ----------------------------------------------------------------------------
 
 def test_nested_end_is_consumed_inside_and_state_paths():

@@ -153,10 +153,10 @@ def scaling_summary(rows: list[dict], start: int = SCALING_FROM) -> list[dict]:
             continue
         inv_n = np.array([1.0 / n for n, _ in pts])
         per_char = np.array([u for _, u in pts])
-        fixed, slope = np.polyfit(inv_n, per_char, 1)      # µs/char = slope + fixed / N
+        fixed, marginal = np.polyfit(inv_n, per_char, 1)   # µs/char = marginal + fixed / N
         out.append({"backend": backend, "dtype": dtype, "counts": sorted(n for n, _ in pts),
                     "spread": float(per_char.max() / per_char.min()),
-                    "fixed_us_per_update": float(fixed), "us_per_char": float(slope)})
+                    "fixed_us_per_update": float(fixed), "us_per_char": float(marginal)})
     return out
 
 

@@ -499,6 +499,9 @@ def _enter(st: RuntimeState, mid: int, J: np.ndarray, TJ: np.ndarray, s: int, ph
     state = mach.states[s]
     st.cur[mid, J] = s
     st.enter_off[mid, J] = TJ
+    # Between updates (`play`, TJ = 0) the next begin_update derives enter_off from tis,
+    # so tis must say "just entered" too; within an update end_of_update rewrites it.
+    st.tis[mid, J] = -TJ
     st.log.add(J, TJ, -1, scope=0, kind=ENTER, source=mid, state=s, status=DONE)
     if state.on_enter is not None:
         run_action(st, mid, state.on_enter, J, TJ)
