@@ -150,19 +150,20 @@ def _evaluate_scope(st: RuntimeState, scope_id: int, rows: np.ndarray, dest: Pos
         else:
             may[i] = True
     need: list = [None] * len(ops)
+    fusion = _fusion_plan(st, scope_id)
     if st.prune:
         need[scope.output] = True
+        machines, demands = _demand_plan(st, scope_id, fusion)
         # Machines are evaluated even where their weight is 0: their last pose is the
         # snapshot a later interrupted fade starts from, so it must not depend on pruning.
-        for i, op in enumerate(ops):
-            if isinstance(op, MachineOp):
-                need[i] = True
+        for i in machines:
+            need[i] = True
         for i in range(len(ops) - 1, -1, -1):
             ni = need[i]
             if ni is None:
                 continue
             nz = None if reads_in[i] is None else reads_in[i][1]
-            for k, j in enumerate(ops[i].inputs):
+            for k, j in demands[i]:
                 c = None if nz is None else nz[k]
                 nk = ni & may[j]
                 if c is not None:
@@ -175,7 +176,6 @@ def _evaluate_scope(st: RuntimeState, scope_id: int, rows: np.ndarray, dest: Pos
     weights: list[np.ndarray | None] = [None] * len(ops)
     owned = [False] * len(ops)
     reads, chain = _scope_plan(st, scope_id)
-    fusion = _fusion_plan(st, scope_id)
     deferred: dict = {}                  # fused blend spaces a combine evaluates (`_FusedRows`)
     skip = fusion.players if fusion is not None else ()
     for i, op in enumerate(ops):
@@ -264,6 +264,22 @@ def _scope_plan(st: RuntimeState, scope_id: int) -> tuple[list[int], list[bool]]
                 break
             i = op.inputs[0]
         held = cache[scope_id] = (reads, chain)
+    return held
+
+
+def _demand_plan(st: RuntimeState, scope_id: int, fusion) -> tuple[tuple[int, ...], list[list[tuple[int, int]]]]:
+    """Per scope (cached): its machine ops (always needed) and, per op, the inputs whose
+    demand the demand pass computes, as (input position, op index) — all but the clips
+    of fused blend spaces, which are sampled in their blend space's kernel and whose
+    demand is never read (12 of the crowd's 16 inputs: 2-3 numpy calls each)."""
+    cache = st.__dict__.setdefault("_demand_plans", {})
+    held = cache.get(scope_id)
+    if held is None:
+        ops = st.graph.scopes[scope_id].ops
+        skip = fusion.players if fusion is not None else ()
+        machines = tuple(i for i, op in enumerate(ops) if isinstance(op, MachineOp))
+        demands = [[(k, j) for k, j in enumerate(op.inputs) if j not in skip] for op in ops]
+        held = cache[scope_id] = (machines, demands)
     return held
 
 
