@@ -247,19 +247,33 @@ def event_transition(st: RuntimeState, mid: int, inst: np.ndarray, ev: np.ndarra
 
 
 def when_transition(st: RuntimeState, mid: int, inst: np.ndarray, T: np.ndarray) -> np.ndarray:
+    """The first `when` transition whose condition holds from each instance's current
+    state at T, -1 none. Rank by rank of `on_when`, each transition of that rank's column
+    (`Machine.when_columns`, known at load) takes the open rows that have it as their
+    candidate and whose condition holds — evaluated over all the rows, as `_accept`
+    does — without finding the candidates of the rows first (bincount, masks, gathers)."""
     mach = st.graph.machines[mid]
     table = mach.on_when
-    if inst.shape[0] == 1:
+    n = inst.shape[0]
+    if n == 1:
         return np.array([_when_one(st, mid, inst, T)], dtype=np.int64)
-    cur = st.cur[mid, inst]
-    out = np.full(inst.shape[0], -1, dtype=np.int64)
+    cur = st.cur[mid] if inst is st.all_idx else st.cur[mid, inst]
+    out = np.full(n, -1, dtype=np.int64)
     env = Env(st, inst, mid, offset=T)
-    for rank in range(table.shape[1]):
+    for rank, column in enumerate(mach.when_columns):
         cand = table[cur, rank]
-        sel = (out < 0) & (cand >= 0)
-        if not np.count_nonzero(sel):
-            break
-        _accept(mach, cand, sel, env, out)
+        if rank:
+            still = out < 0
+            if not np.count_nonzero(still):
+                break
+        for t in column:
+            hit = cand == t
+            if rank:
+                hit &= still
+            tr = mach.transitions[t]
+            if tr.when is not None:
+                hit &= values(tr.when, env, n) != 0
+            np.copyto(out, t, where=hit)
     return out
 
 

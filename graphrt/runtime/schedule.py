@@ -209,6 +209,14 @@ class Machine:
         """Some state has a condition-only transition (else conditions are never checked)."""
         return self.on_when is not None and self.on_when.size > 0 and bool((self.on_when >= 0).any())
 
+    @functools.cached_property
+    def when_columns(self) -> tuple[tuple[int, ...], ...]:
+        """Per rank k of `on_when`, the transitions that are some state's k-th
+        condition-only candidate (ascending)."""
+        if self.on_when is None:
+            return ()
+        return tuple(tuple(sorted({int(t) for t in column if t >= 0})) for column in self.on_when.T)
+
     def state_index(self, name: str) -> int:
         for i, s in enumerate(self.states):
             if s.name == name:
