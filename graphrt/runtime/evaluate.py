@@ -40,6 +40,7 @@ only the part's masked slots, straight into the base (`_combine_fused`).
 """
 from __future__ import annotations
 
+import math
 from typing import NamedTuple
 
 import numpy as np
@@ -637,21 +638,31 @@ def _buffer(st: RuntimeState, key: tuple, n: int, fshape: tuple, qshape: tuple, 
     Rows of earlier frames are not kept in place when n changes, only finite values."""
     buffers = st.__dict__.setdefault("_scatter_buffers", {})
     held = buffers.get(key)
-    # The last view handed out is kept: most buffers see the same n frame after frame,
-    # and building the view costs 7 µs (a tenth of the pose phase's Python at N = 100).
-    if held is not None and held[3] == n and held[2] == qshape and held[0].shape[1:] == fshape \
-            and held[0].dtype == dtype:
-        return held[4]
+    # The views handed out are kept per n: most buffers see the same n frame after
+    # frame, the state bodies' a few, and building a view costs 7 µs (a tenth of the
+    # pose phase's Python at N = 100).
+    if held is not None and held[2] == qshape and held[0].shape[1:] == fshape and held[0].dtype == dtype:
+        view = held[3].get(n)
+        if view is not None:
+            return view
     q_rest = qshape[:-1]
-    q_size = int(np.prod(q_rest, dtype=np.int64)) * qshape[-1]
+    q_size = math.prod(q_rest) * qshape[-1]
     if (held is None or held[0].shape[0] < n or held[0].shape[1:] != fshape or held[2] != qshape
             or held[0].dtype != dtype or held[1].dtype != dtype):
         cap = max(n, min(st.count, ROOT_CHUNK))   # every scope sees at most a chunk of rows
-        held = [np.zeros((cap,) + fshape, dtype=dtype), np.zeros(cap * q_size, dtype=dtype), qshape, -1, None]
+        held = [np.zeros((cap,) + fshape, dtype=dtype), np.zeros(cap * q_size, dtype=dtype), qshape, {}]
         buffers[key] = held
     quats = held[1][: n * q_size].reshape((qshape[-1], n) + q_rest).transpose(1, 2, 0)
-    held[3], held[4] = n, Pose(held[0][:n], quats)
-    return held[4]
+    views = held[3]
+    if len(views) >= _VIEWS_KEPT:
+        views.clear()
+    view = views[n] = Pose(held[0][:n], quats)
+    return view
+
+
+_VIEWS_KEPT = 64
+"""Views of one frame buffer kept (`_buffer`), at most: a state body's row count moves
+by a few rows from frame to frame, so the same few come back."""
 
 
 def _ones(st: RuntimeState, n: int) -> np.ndarray:
