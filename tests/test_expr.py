@@ -42,9 +42,20 @@ def _mod(a, b):
     if b == 0 or math.isinf(a) or math.isnan(a) or math.isnan(b):
         return math.nan
     r = math.fmod(a, b)
-    if r and (r < 0) != (b < 0):
+    if r == 0:
+        return math.copysign(0.0, b)     # floored modulo: a zero takes the divisor's sign
+    if (r < 0) != (b < 0):
         r += b
     return r
+
+
+def _pow(a, b):
+    """math.pow with IEEE overflow (numpy gives ±inf where math.pow raises)."""
+    try:
+        return math.pow(a, b)
+    except OverflowError:
+        odd = float(b).is_integer() and int(b) % 2 == 1
+        return math.copysign(math.inf, a) if odd else math.inf
 
 
 def _smoothstep(e0, e1, x):
@@ -79,7 +90,9 @@ def reference(tree, env):
     if kind == "name":
         return env[tree[1]]
     if kind == "neg":
-        return -reference(tree[1], env)
+        # Arithmetic is float64 (an int parameter is converted first): -count at count = 0
+        # is -0.0, and 1 / -0.0 is -inf.
+        return -float(reference(tree[1], env))
     if kind == "not":
         return not reference(tree[1], env)
     if kind == "call":
@@ -90,7 +103,7 @@ def reference(tree, env):
     return {
         "+": lambda: a_num + b_num, "-": lambda: a_num - b_num, "*": lambda: a_num * b_num,
         "/": lambda: _div(a_num, b_num), "%": lambda: _mod(a_num, b_num),
-        "**": lambda: math.pow(a_num, b_num),
+        "**": lambda: _pow(a_num, b_num),
         "<": lambda: a < b, "<=": lambda: a <= b, ">": lambda: a > b, ">=": lambda: a >= b,
         "==": lambda: a == b, "!=": lambda: a != b,
         "and": lambda: a and b, "or": lambda: a or b,
