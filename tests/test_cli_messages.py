@@ -96,3 +96,22 @@ def test_run_says_when_the_duration_is_rounded_and_refuses_one_that_rounds_to_no
     assert "(1 s)," in capsys.readouterr().out
     assert main(["run", graph, "--fps", "30", "--duration", "0.01"]) == 2
     assert "--duration 0.01 is under half an update at 30 fps" in capsys.readouterr().err
+
+
+def test_float32_csv_cells_are_float32_text(tmp_path):
+    """Review R6 D7: a float32 run's CSV has the float32 shortest text (0.02), which
+    reads back to the very float32 of the run, not float64's repr of it."""
+    import csv
+
+    import numpy as np
+    out32, npz = tmp_path / "r.csv", tmp_path / "r.npz"
+    args = ["run", str(GRAPHS / "walk_run.yaml"), "--dtype", "float32", "--duration", "0.05"]
+    assert main(args + ["--out", str(out32)]) == 0 and main(args + ["--out", str(npz)]) == 0
+    rows = list(csv.DictReader(open(out32)))
+    floats = np.load(npz)["floats"]
+    names = list(np.load(npz)["float_names"])
+    for i, row in enumerate(rows):
+        cells = [row[n] for n in names]
+        assert all(len(c) <= 15 for c in cells), cells          # no 17-digit float64 noise
+        np.testing.assert_array_equal(np.array(cells, dtype=np.float32), floats[i, 0])
+    assert any(c == "0.02" for c in rows[0].values())

@@ -273,7 +273,10 @@ def _write(path: str, rec: _Recording, graph, args) -> None:
 
 def _write_csv(path: str, rec: _Recording, graph) -> None:
     """One row per (frame, instance): frame, time, instance, state/PATH…, the mover's
-    position and yaw, the floats by name, the quaternion slots as NAME.qw … NAME.qz."""
+    position and yaw, the floats by name, the quaternion slots as NAME.qw … NAME.qz.
+    Values are written as the shortest text that reads back to the same number of the
+    run's dtype (`str` of the numpy scalar): float32 runs get `0.02`, not float64's
+    `0.019999999552965164`."""
     F, B = rec.floats.shape[:2]
     machines = [m.path for m in graph.machines]
     header = (["frame", "time", "instance"] + [f"state/{p}" for p in machines] +
@@ -288,7 +291,7 @@ def _write_csv(path: str, rec: _Recording, graph) -> None:
                                   rec.quats[i].reshape(B, -1)], axis=1)
             for b in range(B):
                 cells = [str(i), repr(float(rec.time[i])), str(b)] + [str(states[p][i, b]) for p in machines]
-                cells += [repr(float(v)) for v in num[b]]
+                cells += [str(v) for v in num[b]]
                 fh.write(",".join(cells) + "\n")
 
 
