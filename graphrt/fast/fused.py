@@ -24,6 +24,12 @@ skip its pose altogether: with a `mask`, `weighted_clips` computes only the mask
 — from tables cut to them (`mask_tables`), so the slot loops stay contiguous — and does
 `blend.combine`'s step for the part (copy, or `fast.blend.combine_part`'s lerp/slerp by
 α) straight into the combine's result, again bit for bit.
+
+`blend_plan` does the caller's side in one call as well: the clips' source times from
+the players' times and loops, the players' weights and `blend.weight_plan`'s rules
+(about 30 numpy calls per blend space before). At N = 1 the Python around a kernel
+costs more than the kernel, so `weighted_clips` keeps what it derives from its layout,
+tables and mask (`_static_plan`) and hands the tables to numba as a plain tuple.
 """
 from __future__ import annotations
 

@@ -34,9 +34,12 @@ in one state, down to a state body's output op — writes straight into it. A ma
 whose rows are in several states (or fading) hands each state body its rows of the
 result and of the fade sources (`blend.Rows`): a clip state or an `add`/`add_scale`
 output writes them there itself on the compiled backend, so the machine copies nothing
-for that state (`PLACE_BODIES`). A fused blend
+for that state (`PLACE_BODIES`), and its fading rows are dissolved in place there
+(`blend.dissolve(rows=)`). A fused blend
 space of clips that is the one part of such a `combine` (the crowd's aim grid) computes
-only the part's masked slots, straight into the base (`_combine_fused`).
+only the part's masked slots, straight into the base (`_combine_fused`); its weight
+rules — clip times, player weights, `blend.weight_plan` — are one compiled call too
+(`graphrt.fast.fused.blend_plan`, `FUSED_PLAN`).
 """
 from __future__ import annotations
 
