@@ -244,6 +244,18 @@ def test_play_starts_the_entered_states_time_at_zero():
     assert c.state("main")[1] == "air/up"
 
 
+@pytest.mark.parametrize("fade, curve, says", [(-1.0, "linear", ">= 0"), (float("nan"), "linear", "finite"),
+                                              ("soon", "linear", "number"), (0.2, "cubic", "linear, smoothstep")])
+def test_play_refuses_a_bad_fade_or_curve(fade, curve, says):
+    """A negative or NaN fade and an unknown curve are errors, as bad values in `set` are
+    (review R6 C1: they acted as 0 and as linear), and nothing is switched."""
+    c = load("fades").instantiate(2)
+    with pytest.raises(ValueError, match=says):
+        c.play("main", "c", fade=fade, curve=curve)
+    np.testing.assert_array_equal(c.state("main"), ["a", "a"])
+    assert len(c.trace().records()) == 0
+
+
 # -- nesting ----------------------------------------------------------------------------
 
 def test_nested_end_is_consumed_inside_and_state_paths():

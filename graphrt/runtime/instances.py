@@ -212,10 +212,18 @@ class InstanceSet:
         live (its parent state is not current) are left alone."""
         m = self.graph.machine(node)
         target = _state_of(m, node, state)
+        try:
+            fade = float(fade)
+        except (TypeError, ValueError):
+            raise ValueError(f"play: fade must be a number of seconds, got {fade!r}") from None
+        if not math.isfinite(fade) or fade < 0:
+            raise ValueError(f"play: fade must be a finite number of seconds >= 0, got {fade}")
+        if curve not in mach.FADE_CURVES:
+            raise ValueError(f"play: curve must be one of {', '.join(mach.FADE_CURVES)}, got {curve!r}")
         rows = self._rows(where)
         rows = rows[self._st.machine_live(m.index, rows)]
         self._st.t0 = self._st.time
-        mach.play(self._st, m.index, target, float(fade), rows, curve)
+        mach.play(self._st, m.index, target, fade, rows, curve)
 
     def state(self, node: str) -> np.ndarray:
         """Active state path of the machine at `node` per instance, e.g. "air/float"

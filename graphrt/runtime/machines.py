@@ -44,6 +44,8 @@ from .state import MAX_TRANSITIONS, NO_SOURCE, SNAPSHOT, Env, RuntimeState, stat
 from .trace import CAUSE_CONDITION, CAUSE_DEFERRED, CAUSE_EVENT, CAUSE_PLAY
 
 _CURVES = {"linear": 0, "smoothstep": 1}
+FADE_CURVES = tuple(_CURVES)
+"""The fade curves a transition or `play` may name."""
 _MAX_ROUNDS = 10_000
 
 
@@ -65,7 +67,7 @@ class Delivery:
     children: dict
     trees: int
     by_depth: tuple[int, ...]
-    encloses: tuple[bool, ...] = ()
+    encloses: tuple[bool, ...]
 
 
 def build_delivery(scopes: tuple[Scope, ...], machines: tuple[Machine, ...]) -> Delivery:

@@ -187,7 +187,9 @@ def format_explain(rows: Sequence[dict]) -> str:
             line += f", fade {r['fade']:g}s"
         facts = []
         if "event_arrivals" in r:
-            facts.append(f"{r['event']} arrived {r['event_arrivals']}x")
+            # Counted per instance over the whole run, whoever sent it (an END from any
+            # state or nested machine counts: review R6 C8).
+            facts.append(f"{r['event']} arrived {r['event_arrivals']}x from any source")
         if "condition_now" in r:
             facts.append(f"condition is {'true' if r['condition_now'] else 'false'} now")
         if facts:
