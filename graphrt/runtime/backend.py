@@ -54,6 +54,10 @@ class Kernels:
     #: the blend weight rules in one compiled pass (None: numpy; a call may return None).
     normalize_coefficients: Callable | None = None
     weight_plan: Callable | None = None
+    #: `graphrt.fast.fused.blend_plan(...)`: a fused blend space's clip times, player
+    #: weights and weight rules in one compiled pass (None: numpy's steps; a call may
+    #: return None).
+    blend_plan: Callable | None = None
 
 
 def default_backend() -> str:
@@ -96,6 +100,6 @@ def kernels_for(name: str | None) -> Kernels | None:
                        fb.weighted_pose, fb.combine_part, sample_hermite=fh.sample_hermite,
                        clip_tables=ff.clip_tables, weighted_clips=ff.weighted_clips,
                        bind_clip=fs.bind_clip, normalize_coefficients=fb.normalize_coefficients,
-                       weight_plan=fb.weight_plan)
+                       weight_plan=fb.weight_plan, blend_plan=ff.blend_plan)
         _LOADED[concrete] = held
     return held

@@ -39,7 +39,7 @@ for that state (`PLACE_BODIES`), and its fading rows are dissolved in place ther
 space of clips that is the one part of such a `combine` (the crowd's aim grid) computes
 only the part's masked slots, straight into the base (`_combine_fused`); its weight
 rules — clip times, player weights, `blend.weight_plan` — are one compiled call too
-(`graphrt.fast.fused.blend_plan`, `FUSED_PLAN`).
+(`graphrt.fast.fused.blend_plan` as `Kernels.blend_plan`, `FUSED_PLAN`).
 """
 from __future__ import annotations
 
@@ -295,12 +295,13 @@ class _Fusion(NamedTuple):
     (and read by nothing else) to that combine's op index and its clips' tables on the
     part's mask (`fast.fused.mask_tables`): its kernel computes only the mask's slots,
     straight into the combine's result (`_combine_fused`). `plan` computes a fused blend
-    space's weight rules in one call (`_fused_weights`)."""
+    space's weight rules in one call (`_fused_weights`; the backend's `Kernels.blend_plan`,
+    None: numpy's steps)."""
 
     blends: dict
     players: frozenset
     combines: dict
-    plan: object          # `graphrt.fast.fused.blend_plan`: the blend spaces' weight rules compiled
+    plan: object          # `Kernels.blend_plan` (or None): the blend spaces' weight rules compiled
 
 
 class _FusedBlend(NamedTuple):
@@ -349,8 +350,7 @@ def _fusion_plan(st: RuntimeState, scope_id: int) -> _Fusion | None:
                     masked = _fused_blend(st, [ops[j].player for j in ops[op.inputs[1]].inputs], op.masks[0].quats)
                     if masked is not None:
                         combines[op.inputs[1]] = (c, masked.tables)
-            from ..fast.fused import blend_plan   # (fusion implies the compiled backend)
-            plan = _Fusion(blends, frozenset(players), combines, blend_plan)
+            plan = _Fusion(blends, frozenset(players), combines, kern.blend_plan)
     cache[scope_id] = plan
     return plan
 
@@ -466,7 +466,7 @@ def _fused_weights(st: RuntimeState, fusion: _Fusion, scope_id: int, i: int, row
     # One compiled pass for the times, weights and weight rules (about 30 numpy calls
     # per blend space: 25-30 µs at N = 1); numpy's where a cycling clip must wrap.
     hit = fusion.plan(st.p_time, st.p_loops, st.p_done, fb.players, r, fb.start, fb.end, fb.duration, fb.cycle,
-                      fb.loops, fb.stops, coeffs, f[1], st.dtype) if FUSED_PLAN else None
+                      fb.loops, fb.stops, coeffs, f[1], st.dtype) if FUSED_PLAN and fusion.plan is not None else None
     if hit is not None:
         times, ws, ef, out_w, dead, used, heavy = hit
         delta = _fused_deltas(st, fb, r)
