@@ -7,7 +7,8 @@ element of a row, and every quaternion's four components, is read before it is w
 
 - `lerp_pose` — `blend._float_lerp` (lerp by kind: angles the short way, scale
   geometrically) and `kernels.qslerp`: the core of dissolve / bilinear / trilinear;
-- `additive` — `blend._additive`: base ⊕ f·delta (add, add_scale);
+- `additive` — `blend._additive`: base ⊕ f·delta (add, add_scale); with `clip=` the
+  delta is a clip sampled in the same call (the crowd's lean);
 - `weighted_pose` — `_weighted_floats` and `_weighted_quats` of `blend.weighted`
   (the blendspace mean, angles about the heaviest input, quaternions on its hemisphere);
 - `combine_part` — the partial-alpha branch of `blend.combine` for one masked part.
@@ -42,6 +43,7 @@ import numpy as np
 from ..pose import Pose
 from ..runtime.layout import KIND_ANGLE, KIND_SCALE, PoseLayout
 from ._math import JIT, geo_lerp, qmul, qpow, qpow_within_one, sign, slerp_weights, wrap
+from .sampling import ClipSampler, _clip_kernel
 
 __all__ = ["lerp_pose", "additive", "weighted_pose", "combine_part", "normalize_coefficients", "weight_plan"]
 
@@ -206,6 +208,19 @@ def _additive_kernel(bf, df, bq, dq, f, lin, sca, of, oq, orow, split, of2, oq2)
             _additive_row(bf, df, bq, dq, f, r, lin, sca, of, oq, orow[r], powed)
         for r in range(split, rows):
             _additive_row(bf, df, bq, dq, f, r, lin, sca, of2, oq2, orow[r], powed)
+
+
+@numba.njit(**JIT)
+def _additive_clip_kernel(meta, layout, rest, f_times, f_inv_dt, f_keys, f_table, q_times, q_inv_dt, q_keys_t,
+                          q_seg, t, no_rows, bf, df, bq, dq, f, lin, sca, of, oq, orow, split, of2, oq2):
+    """`_clip_kernel` into the scratch delta df/dq, then `_additive_kernel` (its
+    arguments follow the clip's tables and times): one dispatch for a clip played into
+    add/add_scale. False, nothing written, when the clip kernel declines."""
+    if not _clip_kernel(meta, layout, rest, f_times, f_inv_dt, f_keys, f_table, q_times, q_inv_dt, q_keys_t,
+                        q_seg, t, no_rows, False, df, dq):
+        return False
+    _additive_kernel(bf, df, bq, dq, f, lin, sca, of, oq, orow, split, of2, oq2)
+    return True
 
 
 # The row steps of a weighted mean (blend spaces), shared with `graphrt.fast.fused`: the
@@ -546,7 +561,8 @@ def lerp_pose(layout: PoseLayout, a: Pose, b: Pose, t: np.ndarray, out: Pose, *,
 
 
 def additive(layout: PoseLayout, base: Pose, delta: Pose, f: np.ndarray | None, out: Pose, *,
-             rows: np.ndarray | None = None, split: int | None = None, second: Pose | None = None) -> bool:
+             rows: np.ndarray | None = None, split: int | None = None, second: Pose | None = None,
+             clip: tuple[ClipSampler, np.ndarray] | None = None) -> bool:
     """``out = base ⊕ f·delta`` (`blend._additive`; f None means 1): floats
     ``base + f·d`` (scale kind ``base·|d|^f·sign d``), quaternions ``base ⊗ delta^f``.
     `out` may be `base` or `delta`.
@@ -555,10 +571,22 @@ def additive(layout: PoseLayout, base: Pose, delta: Pose, f: np.ndarray | None, 
     r < `split` (default B) and of `second` for the others — a state body's output
     straight into its machine's result and fade sources (`blend.Rows`), no scatter
     afterwards. `out` and `second` may have any number of rows then, and must not be
-    `base` or `delta`."""
+    `base` or `delta`.
+
+    With `clip` = (sampler, t) the delta is a clip: `sampler` (`graphrt.fast.sampling.
+    bind_clip`) at source times t (float64 (B,), before the clip's cycle, as
+    `Clip.evaluate` takes them), sampled into `delta` (a component-major scratch pose,
+    not `out` nor `second`) in the same compiled call — the values of `Clip.evaluate`
+    into `delta` and then this, one dispatch instead of two."""
     dtype = base.floats.dtype
     if not _poses_ok(dtype, base, delta) or base.floats.shape[1] != layout.num_floats:
         return False
+    kernel, pre = _additive_kernel, ()
+    if clip is not None:
+        pre = _clip_arguments(clip, base, delta, out, second)
+        if pre is None:
+            return False
+        kernel = _additive_clip_kernel
     fv = None
     if f is not None:
         fv = _row_vector(f, base.batch, dtype)
@@ -569,18 +597,33 @@ def additive(layout: PoseLayout, base: Pose, delta: Pose, f: np.ndarray | None, 
     if rows is None:
         if not _poses_ok(dtype, base, out):
             return False
-        _additive_kernel(base.floats, delta.floats, bq, dq, fv, lin, sca, out.floats, _planes(out.quats), None,
-                         base.batch, out.floats, _planes(out.quats))
-        return True
+        # (`_additive_kernel` returns None, `_additive_clip_kernel` whether it wrote)
+        return kernel(*pre, base.floats, delta.floats, bq, dq, fv, lin, sca, out.floats, _planes(out.quats), None,
+                      base.batch, out.floats, _planes(out.quats)) is not False
     batch = base.batch
     split = batch if split is None else split
     second = out if second is None else second
     if (rows.shape != (batch,) or rows.dtype != np.intp or not 0 <= split <= batch
             or not _targets_ok(dtype, base, rows[:split], out) or not _targets_ok(dtype, base, rows[split:], second)):
         return False
-    _additive_kernel(base.floats, delta.floats, bq, dq, fv, lin, sca, out.floats, _planes(out.quats), rows, split,
-                     second.floats, _planes(second.quats))
-    return True
+    return kernel(*pre, base.floats, delta.floats, bq, dq, fv, lin, sca, out.floats, _planes(out.quats), rows, split,
+                  second.floats, _planes(second.quats)) is not False
+
+
+def _clip_arguments(clip: tuple[ClipSampler, np.ndarray], base: Pose, delta: Pose, out: Pose,
+                    second: Pose | None) -> tuple | None:
+    """The leading arguments of `_additive_clip_kernel` for `additive(clip=)`, or None
+    when the sampler, its times or the scratch `delta` are not its case."""
+    sampler, t = clip
+    dq = _planes(delta.quats)
+    if (sampler.kernel is not _clip_kernel or sampler.dtype != base.floats.dtype or out is delta
+            or second is delta or type(t) is not np.ndarray or t.dtype != np.float64 or t.shape != (base.batch,)
+            or not (dq.flags.c_contiguous and dq.flags.writeable and delta.floats.flags.writeable)):
+        return None
+    return (*sampler.tables, t, _NO_ROWS)
+
+
+_NO_ROWS = np.zeros(0, dtype=np.intp)
 
 
 def _targets_ok(dtype: np.dtype, like: Pose, rows: np.ndarray, target: Pose) -> bool:

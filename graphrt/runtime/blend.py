@@ -500,6 +500,28 @@ def add_scale(layout: PoseLayout, base: Pose, wbase, delta: Pose, wdelta, f, *,
     return _layered(layout, base, wbase, delta, wdelta, _vec(f, base.batch, base.floats.dtype), out, kernels)
 
 
+def layered_clip(layout: PoseLayout, base: Pose, wbase, sampler, times: np.ndarray, scratch: Pose, f,
+                 out: "Pose | Rows", kernels: Kernels | None) -> tuple["Pose | Rows", np.ndarray] | None:
+    """`add` (f None) or `add_scale` of `base` and a delta that is a clip always present
+    (weight 1): the clip's compiled sampler `sampler` at source times `times`, sampled
+    into `scratch` by the same kernel call (`Kernels.additive(clip=)`: one dispatch, and
+    no separate sampling of the clip). The same values as sampling the clip into
+    `scratch` and calling `add`/`add_scale`; None, nothing written, when the kernel
+    declines or a base row is missing (the caller then does just that)."""
+    if kernels is None:
+        return None
+    wb = _weight(wbase, base.batch)
+    if not _all_present(wb):
+        return None
+    fv = None if f is None else _vec(f, base.batch, base.floats.dtype)
+    if type(out) is Rows:
+        done = kernels.additive(layout, base, scratch, fv, out.pose, rows=out.rows, split=out.split,
+                                second=out.second, clip=(sampler, times))
+    else:
+        done = kernels.additive(layout, base, scratch, fv, out, clip=(sampler, times))
+    return (out, np.maximum(wb, 1.0)) if done else None
+
+
 def _layered(layout: PoseLayout, base: Pose, wbase, delta: Pose, wdelta, fv, out: Pose | None,
              kernels: Kernels | None = None) -> tuple[Pose, np.ndarray]:
     """`add` (fv None) and `add_scale` (fv the factors): base with delta layered on top,

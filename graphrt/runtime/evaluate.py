@@ -39,7 +39,9 @@ for that state (`PLACE_BODIES`), and its fading rows are dissolved in place ther
 space of clips that is the one part of such a `combine` (the crowd's aim grid) computes
 only the part's masked slots, straight into the base (`_combine_fused`); its weight
 rules — clip times, player weights, `blend.weight_plan` — are one compiled call too
-(`graphrt.fast.fused.blend_plan` as `Kernels.blend_plan`, `FUSED_PLAN`).
+(`graphrt.fast.fused.blend_plan` as `Kernels.blend_plan`, `FUSED_PLAN`). A clip read
+only as the delta of an `add`/`add_scale` (the locomotion body's lean) is sampled in
+that node's kernel call (`Kernels.additive(clip=)`, `FUSED_CLIP_ADD`).
 """
 from __future__ import annotations
 
@@ -68,6 +70,11 @@ float32 2048 → 4096 about 4 % faster, 8192 about 7 %, N = 100,000 even
 FUSED_PLAN = True
 """A fused blend space's times, weights and weight rules come from one compiled pass
 (`graphrt.fast.fused.blend_plan`); tests turn it off to compare with the numpy steps."""
+
+FUSED_CLIP_ADD = True
+"""On the compiled backend, a clip that only an `add`/`add_scale` reads as its delta (the
+crowd's lean) is sampled inside that node's kernel (`Kernels.additive(clip=)`): one
+dispatch and no separate player evaluation; tests turn it off to compare."""
 
 PLACE_BODIES = True
 """On the compiled backend, a state body's output op writes its rows straight into its
@@ -182,10 +189,13 @@ def _evaluate_scope(st: RuntimeState, scope_id: int, rows: np.ndarray, dest: Pos
     reads, chain = _scope_plan(st, scope_id)
     deferred: dict = {}                  # fused blend spaces a combine evaluates (`_FusedRows`)
     skip = fusion.players if fusion is not None else ()
+    deltas = _delta_clip_plan(st, scope_id) if FUSED_CLIP_ADD and st.kernels is not None else None
     for i, op in enumerate(ops):
         sel = need[i]
         if sel is None or sel is False or i in skip:
             continue          # not needed, or a clip of a fused blend space (sampled in its kernel)
+        if deltas and i in deltas and _whole(sel):
+            continue          # the delta clip of an add/add_scale: sampled in its kernel (`_add_clip`)
         sub = None
         if isinstance(sel, np.ndarray) and not sel.all():
             if not sel.any():
@@ -224,6 +234,16 @@ def _evaluate_scope(st: RuntimeState, scope_id: int, rows: np.ndarray, dest: Pos
         else:
             if sub is None and into is None and not isinstance(op, PoseOp):
                 into = _op_buffer(st, (scope_id, i), n)   # the op's own buffer, kept across frames
+            if deltas and op.kind in ("add", "add_scale") and poses[op.inputs[-1]] is None \
+                    and op.inputs[-1] in deltas:
+                j = op.inputs[-1]
+                hit = _add_clip(st, op, rows, poses[op.inputs[0]], weights[op.inputs[0]], facts[i],
+                                deltas[j], into) if sub is None else None
+                if hit is not None:
+                    poses[i], weights[i] = hit
+                    owned[i] = True
+                    continue
+                poses[j], weights[j] = sample_player(st, ops[j].player, rows)   # declined
             # A combine assembles in its base's pose when that is owned and read by it alone.
             if sub is None and op.kind == "combine" and op.has_base and owned[op.inputs[0]] \
                     and reads[op.inputs[0]] == 1:
@@ -285,6 +305,49 @@ def _demand_plan(st: RuntimeState, scope_id: int, fusion) -> tuple[tuple[int, ..
         demands = [[(k, j) for k, j in enumerate(op.inputs) if j not in skip] for op in ops]
         held = cache[scope_id] = (machines, demands)
     return held
+
+
+def _delta_clip_plan(st: RuntimeState, scope_id: int) -> dict:
+    """Per scope (cached): {player op: (player id, its clip's compiled sampler)} for the
+    players that only an `add`/`add_scale` reads, as its delta, whose clips the compiled
+    sampler covers and that never stop (weight 1 on every row): `_add_clip` samples them
+    in the node's kernel. Empty on the numpy backend."""
+    cache = st.__dict__.setdefault("_delta_clip_plans", {})
+    held = cache.get(scope_id)
+    if held is None:
+        held = {}
+        kern = st.kernels
+        if kern is not None:
+            g = st.graph
+            ops = g.scopes[scope_id].ops
+            reads, _ = _scope_plan(st, scope_id)
+            for op in ops:
+                if op.kind not in ("add", "add_scale") or len(op.inputs) != 2:
+                    continue
+                j = op.inputs[1]
+                if not isinstance(ops[j], PlayerOp) or reads[j] != 1 or j == op.inputs[0]:
+                    continue
+                p = g.players[ops[j].player]
+                clip = g.clips[p.clip].clip
+                sampler = None if p.end == "stop" else clip._compiled_sampler(clip._plan(st.dtype), kern)
+                if sampler is not None:
+                    held[j] = (ops[j].player, sampler)
+        cache[scope_id] = held
+    return held
+
+
+def _add_clip(st: RuntimeState, op, rows: np.ndarray, base: Pose | None, wbase, facts, delta,
+              into) -> tuple | None:
+    """An `add`/`add_scale` whose delta is a planned clip (`_delta_clip_plan`) in one
+    kernel call (`blend.layered_clip`), into `into` (a pose or `blend.Rows`); None when
+    that declines (no base pose, root motion on the clip, a kernel's case)."""
+    pid, sampler = delta
+    if base is None or into is None or pid in st.p_delta:
+        return None
+    scratch = _op_buffer(st, ("player", pid), rows.shape[0])   # the player's own buffer
+    f = facts[0] if op.kind == "add_scale" else None
+    return blend.layered_clip(st.graph.layout, base, wbase, sampler, _clip_times(st, pid, rows), scratch, f,
+                              into, st.kernels)
 
 
 class _Fusion(NamedTuple):
