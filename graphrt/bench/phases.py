@@ -31,9 +31,10 @@ PHASES: tuple[tuple[str, str, str], ...] = (
     ("graphrt.runtime.graph", "BoundClip.sample", "sampling"),
     ("graphrt.runtime.evaluate", "sample_player", "sampling"),
     ("graphrt.runtime.evaluate", "sample_player_rows", "sampling"),
+    ("graphrt.runtime.evaluate", "_sample_placed", "sampling"),     # a clip state into its machine's rows
     *((("graphrt.runtime.blend", name, "blending")) for name in (
         "dissolve", "add", "subtract", "scale", "add_scale", "multilinear", "weighted",
-        "combine", "mirror", "clamp")),
+        "combine", "mirror", "clamp", "layered_clip")),     # layered_clip: a lean's clip sampled in its add
     ("graphrt.runtime.evaluate", "blendspace_weights", "blending"),
     # A fused blend space of clips samples its clips inside its kernel: all of it counts
     # as blending (its clips' sampling cannot be told apart from the outside).
