@@ -80,16 +80,17 @@ def _lerp_floats(af, bf, ra, rb, tt, lin, sca, period, inv_period, has_angle, of
 # rows allocated once per call.
 
 @numba.njit(inline="always", **JIT)
-def _slerp_row(aq, bq, r, slots, tt, oq, dots, w0s, w1s):
-    """``oq[:, r, s] = slerp(aq[:, r, s], bq[:, r, s], tt)`` for the slots `slots` (an
-    index array, or None for all). `oq` may be `aq` or `bq`."""
+def _slerp_row(aq, bq, r, rb, slots, tt, oq, dots, w0s, w1s):
+    """``oq[:, rb, s] = slerp(aq[:, r, s], bq[:, rb, s], tt)`` for the slots `slots` (an
+    index array, or None for all): row r of a with row rb of b (often r) into row rb.
+    `oq` may be `aq` or `bq`."""
     n = dots.shape[0] if slots is None else slots.shape[0]
     for i in range(n):
         s = i if slots is None else slots[i]
-        d = aq[0, r, s] * bq[0, r, s]
-        d += aq[1, r, s] * bq[1, r, s]
-        d += aq[2, r, s] * bq[2, r, s]
-        d += aq[3, r, s] * bq[3, r, s]
+        d = aq[0, r, s] * bq[0, rb, s]
+        d += aq[1, r, s] * bq[1, rb, s]
+        d += aq[2, r, s] * bq[2, rb, s]
+        d += aq[3, r, s] * bq[3, rb, s]
         dots[i] = d
     for i in range(n):
         w0, w1 = slerp_weights(dots[i], tt)
@@ -98,7 +99,7 @@ def _slerp_row(aq, bq, r, slots, tt, oq, dots, w0s, w1s):
     for c in range(4):
         for i in range(n):
             s = i if slots is None else slots[i]
-            oq[c, r, s] = w0s[i] * aq[c, r, s] + w1s[i] * bq[c, r, s]
+            oq[c, rb, s] = w0s[i] * aq[c, r, s] + w1s[i] * bq[c, rb, s]
 
 
 @numba.njit(**JIT)
@@ -111,13 +112,13 @@ def _lerp_kernel(af, bf, aq, bq, t, lin, sca, period, inv_period, has_angle, of,
     for r in range(rows):
         tt = t[r]
         _lerp_floats(af, bf, r, r, tt, lin, sca, period, inv_period, has_angle, of, r)
-        _slerp_row(aq, bq, r, None, tt, oq, dots, w0s, w1s)
+        _slerp_row(aq, bq, r, r, None, tt, oq, dots, w0s, w1s)
 
 
 @numba.njit(**JIT)
 def _lerp_rows_kernel(af, bf, aq, bq, t, brow, lin, sca, period, inv_period, has_angle, of, oq):
     """`_lerp_kernel` of row r of a with row ``brow[r]`` of b into row ``brow[r]`` of
-    the output (which may be b): `_slerp_row`'s three passes, row for row."""
+    the output (which may be b): `_slerp_row` with b's and the output's row rb."""
     n = aq.shape[2]
     dots = np.empty(n, dtype=oq.dtype)
     w0s = np.empty(n, dtype=oq.dtype)
@@ -126,19 +127,7 @@ def _lerp_rows_kernel(af, bf, aq, bq, t, brow, lin, sca, period, inv_period, has
         tt = t[r]
         rb = brow[r]
         _lerp_floats(af, bf, r, rb, tt, lin, sca, period, inv_period, has_angle, of, rb)
-        for s in range(n):
-            d = aq[0, r, s] * bq[0, rb, s]
-            d += aq[1, r, s] * bq[1, rb, s]
-            d += aq[2, r, s] * bq[2, rb, s]
-            d += aq[3, r, s] * bq[3, rb, s]
-            dots[s] = d
-        for s in range(n):
-            w0, w1 = slerp_weights(dots[s], tt)
-            w0s[s] = w0
-            w1s[s] = w1
-        for c in range(4):
-            for s in range(n):
-                oq[c, rb, s] = w0s[s] * aq[c, r, s] + w1s[s] * bq[c, rb, s]
+        _slerp_row(aq, bq, r, rb, None, tt, oq, dots, w0s, w1s)
 
 
 @numba.njit(inline="always", **JIT)
@@ -366,7 +355,7 @@ def _combine_kernel(rf, pf, rq, pq, lin, sca, qc, alpha, period, inv_period, has
         if not a > zero:
             continue
         _lerp_floats(rf, pf, r, r, a, lin, sca, period, inv_period, has_angle, rf, r)
-        _slerp_row(rq, pq, r, qc, a, rq, dots, w0s, w1s)
+        _slerp_row(rq, pq, r, r, qc, a, rq, dots, w0s, w1s)
 
 
 # The weight rule of the K-input nodes (`blend.normalize_coefficients`), bit for bit: the
