@@ -354,6 +354,15 @@ def test_additive_into_rows_equals_additive_then_scatter(dtype, factor):
         np.testing.assert_array_equal(whole.quats, before)
     narrow = Pose(whole.floats, whole.quats[:, :-1])
     assert not F.additive(layout, base, delta, f, narrow, rows=at)
+    # a target that is (a view of) an input: the kernel would read rows it has written
+    keep = (base.floats.copy(), base.quats.copy())
+    assert not F.additive(layout, base, delta, f, base, rows=np.arange(batch, dtype=np.intp)[::-1].copy())
+    fine = buffer(layout, 5, dtype, "component-major")
+    assert F.additive(layout, base, delta, f, out, rows=rows, split=split, second=fine)
+    assert not F.additive(layout, base, delta, f, out, rows=rows, split=split,
+                          second=Pose(delta.floats[:5], delta.quats[:5]))
+    np.testing.assert_array_equal(base.floats, keep[0])
+    np.testing.assert_array_equal(base.quats, keep[1])
 
 
 @pytest.mark.parametrize("dtype", DTYPES)
@@ -392,6 +401,8 @@ def test_dissolve_into_rows_equals_gather_dissolve_scatter(dtype, weights):
     bad[0] = size
     assert not F.lerp_pose(layout, a, b, t.astype(dtype), b, rows=bad)
     assert not F.lerp_pose(layout, a, b, t.astype(dtype), b, rows=rows.astype(np.int32))
+    # `out` may be `b` (row rows[k] is read and written by row k alone) but not `a`
+    assert not F.lerp_pose(layout, a, a, t.astype(dtype), a, rows=np.arange(k, dtype=np.intp)[::-1].copy())
 
 
 # -- weighted -----------------------------------------------------------------------------

@@ -520,14 +520,14 @@ def lerp_pose(layout: PoseLayout, a: Pose, b: Pose, t: np.ndarray, out: Pose, *,
     short way (`kernels.qslerp`). `t` (B,) in [0, 1]; `out` may be `a` or `b`.
 
     With `rows` (intp (B,), distinct), row r of `a` goes with row ``rows[r]`` of `b`
-    into row ``rows[r]`` of `out` (which may be `b`, not `a`; both may have any number
+    into row ``rows[r]`` of `out` (which may be `b`, not `a` — an overlap declines; both may have any number
     of rows): a machine's fading rows dissolved in place in its result, without
     gathering them and scattering them back (`blend.dissolve(rows=)`)."""
     dtype = a.floats.dtype
     if rows is not None:
         if (not _poses_ok(dtype, b, out) or not _targets_ok(dtype, a, rows, b)
                 or a.floats.shape[1] != layout.num_floats or rows.shape != (a.batch,) or rows.dtype != np.intp
-                or a.floats.dtype != dtype or a.quats.dtype != dtype):
+                or a.floats.dtype != dtype or a.quats.dtype != dtype or _overlap(out, a)):
             return False
         tv = _row_vector(t, a.batch, dtype)
         if tv is None:
@@ -560,7 +560,7 @@ def additive(layout: PoseLayout, base: Pose, delta: Pose, f: np.ndarray | None, 
     r < `split` (default B) and of `second` for the others — a state body's output
     straight into its machine's result and fade sources (`blend.Rows`), no scatter
     afterwards. `out` and `second` may have any number of rows then, and must not be
-    `base` or `delta`.
+    `base` or `delta` (an overlap declines).
 
     With `clip` = (sampler, t) the delta is a clip: `sampler` (`graphrt.fast.sampling.
     bind_clip`) at source times t (float64 (B,), before the clip's cycle, as
@@ -593,7 +593,8 @@ def additive(layout: PoseLayout, base: Pose, delta: Pose, f: np.ndarray | None, 
     split = batch if split is None else split
     second = out if second is None else second
     if (rows.shape != (batch,) or rows.dtype != np.intp or not 0 <= split <= batch
-            or not _targets_ok(dtype, base, rows[:split], out) or not _targets_ok(dtype, base, rows[split:], second)):
+            or not _targets_ok(dtype, base, rows[:split], out) or not _targets_ok(dtype, base, rows[split:], second)
+            or _overlap(out, base, delta) or _overlap(second, base, delta)):
         return False
     return kernel(*pre, base.floats, delta.floats, bq, dq, fv, lin, sca, out.floats, _planes(out.quats), rows, split,
                   second.floats, _planes(second.quats)) is not False
@@ -613,6 +614,14 @@ def _clip_arguments(clip: tuple[ClipSampler, np.ndarray], base: Pose, delta: Pos
 
 
 _NO_ROWS = np.zeros(0, dtype=np.intp)
+
+
+def _overlap(target: Pose, *sources: Pose) -> bool:
+    """Whether `target`'s arrays may share memory with a source's (numpy's bounds test:
+    cheap, and a false alarm only declines to numpy). A row-targeted kernel writes row
+    ``rows[r]`` while it still reads later rows of its sources, so they must not alias."""
+    return any(np.may_share_memory(t, x) for src in sources for t in (target.floats, target.quats)
+               for x in (src.floats, src.quats))
 
 
 def _targets_ok(dtype: np.dtype, like: Pose, rows: np.ndarray, target: Pose) -> bool:
