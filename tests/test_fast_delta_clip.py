@@ -18,8 +18,8 @@ import pytest
 import numba  # noqa: F401  (a missing numba must fail these tests)
 
 import graphrt
+from crowd_frames import assert_frames_equal, crowd_frames
 from graphrt.bench.reference import write_reference_graph
-from graphrt.bench.workload import CrowdHost, Workload
 from graphrt.fast import blend as FB
 from graphrt.pose import Pose
 from graphrt.runtime import blend as R
@@ -49,20 +49,7 @@ def _frames(path, dtype, fused: bool, monkeypatch, n: int, place: bool = True, f
 
     monkeypatch.setattr(R, "layered_clip", counting)
     g = graphrt.load(path, dtype=np.dtype(dtype), backend="numba")
-    crowd = g.instantiate(n)
-    host = CrowdHost(crowd, Workload.build(n, frames, seed=1))
-    out = []
-    for k in range(frames):
-        host.apply(k)
-        f = crowd.update(1 / 60)
-        out.append((f.pose.floats.copy(), np.array(f.pose.quats), f.mover.copy()))
-    return out, taken[0]
-
-
-def _assert_equal(a, b):
-    for k, (x, y) in enumerate(zip(a, b)):
-        for u, v in zip(x, y):
-            np.testing.assert_array_equal(u, v, err_msg=f"frame {k}")
+    return crowd_frames(g, n, frames, seed=1), taken[0]
 
 
 @pytest.mark.parametrize("dtype", DTYPES)
@@ -72,14 +59,14 @@ def test_fused_delta_clip_gives_the_frames_of_sampling_first(crowd_path, monkeyp
     plain, none = _frames(crowd_path, dtype, False, monkeypatch, n)
     assert none == 0
     assert taken > 20, taken               # the locomotion body's lean, most frames
-    _assert_equal(fused, plain)
+    assert_frames_equal(fused, plain)
 
 
 def test_fused_delta_clip_without_placed_bodies(crowd_path, monkeypatch):
     fused, taken = _frames(crowd_path, np.float64, True, monkeypatch, 32, place=False)
     plain, _ = _frames(crowd_path, np.float64, False, monkeypatch, 32, place=False)
     assert taken > 20, taken
-    _assert_equal(fused, plain)
+    assert_frames_equal(fused, plain)
 
 
 def test_a_declined_fused_delta_clip_samples_the_clip_first(crowd_path, monkeypatch):
@@ -96,16 +83,10 @@ def test_a_declined_fused_delta_clip_samples_the_clip_first(crowd_path, monkeypa
     monkeypatch.setattr(R, "layered_clip", declining)
     monkeypatch.setattr(EV, "FUSED_CLIP_ADD", True)
     g = graphrt.load(crowd_path, dtype=np.dtype(np.float64), backend="numba")
-    crowd = g.instantiate(16)
-    host = CrowdHost(crowd, Workload.build(16, 120, seed=1))
-    declined = []
-    for k in range(120):
-        host.apply(k)
-        f = crowd.update(1 / 60)
-        declined.append((f.pose.floats.copy(), np.array(f.pose.quats), f.mover.copy()))
+    declined = crowd_frames(g, 16, 120, seed=1)
     assert calls[0] > 20, calls[0]
-    _assert_equal(declined, plain)
-    _assert_equal(fused, plain)
+    assert_frames_equal(declined, plain)
+    assert_frames_equal(fused, plain)
 
 
 def _lean(crowd_path, dtype):

@@ -18,8 +18,8 @@ import pytest
 import numba  # noqa: F401  (a missing numba must fail these tests)
 
 import graphrt
+from crowd_frames import assert_frames_equal, crowd_frames
 from graphrt.bench.reference import reference_document, write_reference_graph
-from graphrt.bench.workload import CrowdHost, Workload
 from graphrt.runtime import blend as R
 from graphrt.runtime import evaluate as EV
 
@@ -46,20 +46,7 @@ def _frames(path, dtype, place: bool, monkeypatch, n: int = 64, frames: int = 15
 
     monkeypatch.setattr(EV, "_evaluate_scope", counting)
     g = graphrt.load(path, dtype=np.dtype(dtype), backend="numba")
-    crowd = g.instantiate(n)
-    host = CrowdHost(crowd, Workload.build(n, frames, seed=5))
-    out = []
-    for k in range(frames):
-        host.apply(k)
-        f = crowd.update(1 / 60)
-        out.append((f.pose.floats.copy(), np.array(f.pose.quats), f.mover.copy()))
-    return out, placed[0]
-
-
-def _assert_equal(a, b):
-    for k, (x, y) in enumerate(zip(a, b)):
-        for u, v in zip(x, y):
-            np.testing.assert_array_equal(u, v, err_msg=f"frame {k}")
+    return crowd_frames(g, n, frames, seed=5), placed[0]
 
 
 @pytest.mark.parametrize("dtype", DTYPES)
@@ -68,7 +55,7 @@ def test_placed_bodies_give_the_frames_of_the_copying_path(crowd_path, monkeypat
     copied, n_copied = _frames(crowd_path, dtype, False, monkeypatch)
     assert n_copied == 0
     assert n_placed > 150, n_placed          # idle, locomotion and jump bodies, most frames
-    _assert_equal(placed, copied)
+    assert_frames_equal(placed, copied)
 
 
 @pytest.mark.parametrize("dtype", DTYPES)
@@ -86,4 +73,4 @@ def test_placed_clip_states_with_root_motion(tmp_path, monkeypatch, dtype):
     placed, n_placed = _frames(path, dtype, True, monkeypatch, n=32, frames=100)
     copied, _ = _frames(path, dtype, False, monkeypatch, n=32, frames=100)
     assert n_placed > 0
-    _assert_equal(placed, copied)
+    assert_frames_equal(placed, copied)

@@ -520,32 +520,28 @@ def lerp_pose(layout: PoseLayout, a: Pose, b: Pose, t: np.ndarray, out: Pose, *,
     short way (`kernels.qslerp`). `t` (B,) in [0, 1]; `out` may be `a` or `b`.
 
     With `rows` (intp (B,), distinct), row r of `a` goes with row ``rows[r]`` of `b`
-    into row ``rows[r]`` of `out` (which may be `b`, not `a` — an overlap declines; both may have any number
-    of rows): a machine's fading rows dissolved in place in its result, without
+    into row ``rows[r]`` of `out` (which may be `b`, not `a` — an overlap declines;
+    both may have any number of rows): a machine's fading rows dissolved in place in its result, without
     gathering them and scattering them back (`blend.dissolve(rows=)`)."""
     dtype = a.floats.dtype
-    if rows is not None:
-        if (not _poses_ok(dtype, b, out) or not _targets_ok(dtype, a, rows, b)
-                or a.floats.shape[1] != layout.num_floats or rows.shape != (a.batch,) or rows.dtype != np.intp
-                or a.floats.dtype != dtype or a.quats.dtype != dtype or _overlap(out, a)):
+    if rows is None:
+        if not _poses_ok(dtype, a, b, out) or a.floats.shape[1] != layout.num_floats:
             return False
-        tv = _row_vector(t, a.batch, dtype)
-        if tv is None:
-            return False
-        lin, sca, has_angle = _columns(layout)
-        period, inv_period = _periods(layout, dtype)
-        _lerp_rows_kernel(a.floats, b.floats, _planes(a.quats), _planes(b.quats), tv, rows, lin, sca, period,
-                          inv_period, has_angle, out.floats, _planes(out.quats))
-        return True
-    if not _poses_ok(dtype, a, b, out) or a.floats.shape[1] != layout.num_floats:
+    elif (not _poses_ok(dtype, b, out) or not _targets_ok(dtype, a, rows, b)
+            or a.floats.shape[1] != layout.num_floats or rows.shape != (a.batch,) or rows.dtype != np.intp
+            or a.quats.dtype != dtype or _overlap(out, a)):
         return False
     tv = _row_vector(t, a.batch, dtype)
     if tv is None:
         return False
     lin, sca, has_angle = _columns(layout)
     period, inv_period = _periods(layout, dtype)
-    _lerp_kernel(a.floats, b.floats, _planes(a.quats), _planes(b.quats), tv, lin, sca, period, inv_period,
-                 has_angle, out.floats, _planes(out.quats))
+    aq, bq, oq = _planes(a.quats), _planes(b.quats), _planes(out.quats)
+    if rows is None:
+        _lerp_kernel(a.floats, b.floats, aq, bq, tv, lin, sca, period, inv_period, has_angle, out.floats, oq)
+    else:
+        _lerp_rows_kernel(a.floats, b.floats, aq, bq, tv, rows, lin, sca, period, inv_period, has_angle,
+                          out.floats, oq)
     return True
 
 
